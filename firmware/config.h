@@ -19,6 +19,8 @@
 #include "mixer.h"
 #include "logger.h"
 #include "nav.h"
+#include "programme.h"
+#include "hal/progmem.h"
 #include "receiver.h"
 #include "safety.h"
 #include "stick_mapping.h"
@@ -69,7 +71,8 @@ constexpr uint16_t kGpsStale_ms = 2000;   // a fix older than this is no positio
 // which a 12-channel GPS-only receiver such as the EM-406a often misses (the gpslim236 capture
 // flies at 1.7). 6 satellites: two more than a 3D fix needs, so losing one does not lose the fix
 // mid-mission (Betaflight's GPS rescue asks for 8 by default: gps_rescue_min_sats).
-constexpr gps::FixRequirement kMissionFix = {6, 200, kGpsStale_ms};
+// (A function, not a constexpr object: the object would take 7 bytes of SRAM.)
+inline gps::FixRequirement mission_fix() { return {6, 200, kGpsStale_ms}; }
 
 // ---- ESC outputs: pins 3, 5, 6, 7 (HAL channels 0..3 = motors 1..4) ---------------------------
 constexpr uint16_t kEscFrameHz = 400;  // SimonK Afro ESCs take up to ~400 Hz updates
@@ -202,37 +205,73 @@ static_assert(4.2f * kBatteryCells / kBatteryDividerRatio < kAdcReference_V,
 static_assert(kBatteryCriticalCell_V < kBatteryWarnCell_V, "the warning must come before the critical level");
 static_assert(kLoopHz % kBatteryHz == 0, "the battery task rate must divide the loop rate");
 
-// ---- the programmed script on channel 5 -----------------------------------------------------
-enum class Script : uint8_t { kChirp, kDoublet, kMission };
-constexpr Script kScript = Script::kChirp;
-inline chirp::SweepConfig sweep_config() {
+// ---- the flight-test programme on channel 5 (libs/programme) -------------------------------
+// Each off-to-on flip of channel 5 runs the next item; flipping off aborts it (the next flip runs
+// it again); after the last item the list starts over (programme.h has the rules). The paper's
+// flight test: a chirp per axis, then doublets to validate the identified models.
+constexpr programme::Item kProgramme[] PROGMEM = {
+    {programme::Kind::kChirp, chirp::Axis::kRoll},   {programme::Kind::kChirp, chirp::Axis::kPitch},
+    {programme::Kind::kChirp, chirp::Axis::kYaw},    {programme::Kind::kDoublet, chirp::Axis::kRoll},
+    {programme::Kind::kDoublet, chirp::Axis::kPitch}, {programme::Kind::kMission, chirp::Axis::kRoll},
+};
+constexpr uint8_t kProgrammeItems = sizeof kProgramme / sizeof kProgramme[0];
+static_assert(kProgrammeItems > 0 && kProgrammeItems < 255, "the programme needs an item, and an index fits a byte");
+constexpr bool programme_has_mission(uint8_t i = 0) {
+  return i < kProgrammeItems && (kProgramme[i].kind == programme::Kind::kMission || programme_has_mission(i + 1));
+}
+// Without a mission item the waypoint list (129 bytes of RAM) is not linked.
+constexpr bool kProgrammeHasMission = programme_has_mission();
+inline programme::Item programme_item(uint8_t index) {
+  programme::Item item;
+  memcpy_P(&item, &kProgramme[index < kProgrammeItems ? index : 0], sizeof item);
+  return item;
+}
+// Excitation 10 % of the control limit, as the paper: of the stick's angle limit for roll and
+// pitch (+-45 deg: 0.079 rad), of its rate limit for yaw (+-135 deg/s: 0.24 rad/s).
+constexpr float kExcitationFraction = 0.10f;
+inline float excitation(chirp::Axis axis) {
+  return kExcitationFraction *
+         (axis == chirp::Axis::kYaw ? stick_config().max_yaw_rate_rad_s : stick_config().max_tilt_rad);
+}
+inline chirp::SweepConfig sweep_config(chirp::Axis axis) {
   chirp::SweepConfig c;  // C1 = 4.0, C2 = 0.0187, 3 s trim holds
-  c.axis = chirp::Axis::kRoll;
+  c.axis = axis;
   c.injection = chirp::Injection::kSetpoint;  // through the closed loop, as the paper flew it
   // 0.5-25 rad/s over 75 s: on the paper's identified models this recovers every coefficient
-  // within 4.4% over 30 noise seeds (0.5-15 rad/s over 60 s: 5.1%; tests/tools/sysid).
+  // within 4.4% over 30 noise seeds (0.5-15 rad/s over 60 s: 5.1%; tests/tools/sysid). The same
+  // band for yaw: its rate poles sit near 12.8 rad/s, inside it.
   c.w_min_rad_s = 0.5f;
   c.w_max_rad_s = 25.0f;
   c.sweep_s = 75.0f;
-  c.amplitude = 0.08f;  // rad of roll setpoint: ~10% of the +-45 deg stick limit
+  c.amplitude = excitation(axis);
   return c;
 }
-inline chirp::DoubletConfig doublet_config() {
+inline chirp::DoubletConfig doublet_config(chirp::Axis axis) {
   chirp::DoubletConfig c;
-  c.axis = chirp::Axis::kRoll;
-  c.amplitude = 0.1f;
+  c.axis = axis;
+  c.amplitude = 1.25f * excitation(axis);
   c.half_period_s = 1.0f;
   c.trim_hold_s = 1.0f;
   return c;
 }
 
-// ---- waypoint mission (Script::kMission) ----------------------------------------------------
+// ---- waypoint mission (programme::Kind::kMission) --------------------------------------------
 inline nav::NavConfig nav_config() { return nav::NavConfig(); }  // declination: set for the site
-// The waypoints: latitude and longitude in 1e-7 degree, altitude (m), acceptance radius (m).
-// Empty: channel 5 in Script::kMission then starts nothing.
+// The default mission: a 20 m square around the origin, flown at the pilot's height (the
+// navigator steers roll, pitch and yaw; the throttle stays the pilot's). Set the origin to your
+// field (quad-sitl's scenarios use the same one by default); the offsets are north/east metres.
+constexpr int32_t kMissionOriginLat_e7 = 473977420;  // 47.397742 N
+constexpr int32_t kMissionOriginLon_e7 = 85455940;   // 8.545594 E
+constexpr float kMissionAlt_m = 2.0f;
+constexpr float kMissionAcceptance_m = 3.0f;  // a few times the EM-406a's wander (1-2 m)
 inline void load_mission(nav::Mission& mission) {
-  (void)mission;
-  // mission.add(nav::Waypoint{{373352000, -1218811000}, 10.0f, 3.0f});
+  static const float kOffsets_m[][2] PROGMEM = {{20, 0}, {20, 20}, {0, 20}, {0, 0}};
+  gps::LocalFrame frame;
+  frame.set_origin(gps::Location{kMissionOriginLat_e7, kMissionOriginLon_e7});
+  for (uint8_t i = 0; i < sizeof kOffsets_m / sizeof kOffsets_m[0]; ++i) {
+    const gps::Location p = frame.from_ne_m(pgm_read_float(&kOffsets_m[i][0]), pgm_read_float(&kOffsets_m[i][1]));
+    mission.add(nav::Waypoint{p, kMissionAlt_m, kMissionAcceptance_m});
+  }
 }
 
 // ---- SD card flight log (libs/logger, firmware/log_task.cpp) --------------------------------

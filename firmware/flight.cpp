@@ -22,6 +22,7 @@
 #include "imu.h"
 #include "mixer.h"
 #include "nav.h"
+#include "programme.h"
 #include "receiver.h"
 #include "safety.h"
 #include "stick_mapping.h"
@@ -31,6 +32,13 @@ static_assert(sizeof(safety::ResetRecord) <= hal::system::kRetainedBytes,
 
 namespace flight {
 namespace {
+
+// One call site for each excitation's settings: on the AVR the constants a struct is built from
+// are a block of SRAM (.rodata lives there), one per inlined copy.
+__attribute__((noinline)) chirp::SweepConfig sweep_settings(chirp::Axis axis) { return config::sweep_config(axis); }
+__attribute__((noinline)) chirp::DoubletConfig doublet_settings(chirp::Axis axis) {
+  return config::doublet_config(axis);
+}
 
 // Every object of the flight pipeline, owned in one place: on the host a reset is one assignment.
 struct Flight {
@@ -65,8 +73,12 @@ struct Flight {
   safety::Supervisor supervisor{config::safety_config()};
   control::ActiveLaw law;
   mixer::Mixer mixer;
-  chirp::Sweep sweep{config::sweep_config()};
-  chirp::Doublet doublet{config::doublet_config()};
+  // One sweep and one doublet, reconfigured for each programme item's axis.
+  chirp::Sweep sweep{sweep_settings(chirp::Axis::kRoll)};
+  chirp::Doublet doublet{doublet_settings(chirp::Axis::kRoll)};
+  programme::Programme programme{config::kProgrammeItems};
+  programme::Item item = {programme::Kind::kNone, chirp::Axis::kRoll};  // the last one started
+  uint8_t item_index = 0;
   quad::MotorPulses pulses = {{1000, 1000, 1000, 1000}};
   bool esc_ok = false;
   bool loop_healthy = true;
@@ -94,26 +106,43 @@ struct Flight {
 };
 Flight g;
 // Configuration rather than state (config::load_mission() fills it at init), and outside g so the
-// linker drops its 129 bytes when the script is not a mission.
+// linker drops its 129 bytes when the programme holds no mission.
 nav::Mission g_mission;
 
 bool script_running() { return g.sweep.active() || g.doublet.active() || g.mission_active; }
+// Whether the item is still doing its job (a mission that reached its last waypoint holds there
+// until channel 5 goes off, but it is done).
+bool item_running() { return g.sweep.active() || g.doublet.active() || (g.mission_active && !g.nav_out.mission_done); }
 
 void stop_script() {
   g.sweep.abort();
   g.doublet.abort();
   if (g.mission_active) g.navigator.stop();
   g.mission_active = false;
+  g.nav_out.steering = false;
+  g.nav_out.mission_done = false;
 }
 
-void start_script() {
-  switch (config::kScript) {
-    case config::Script::kChirp: g.sweep.start(); break;
-    case config::Script::kDoublet: g.doublet.start(); break;
-    case config::Script::kMission:
-      g.mission_active = gps::mission_fix_refusals(g.gps, config::kMissionFix, g.now_ms) == 0 &&
-                         g.navigator.start_mission(g_mission, g.frame);
+void start_item(uint8_t index) {
+  const programme::Item item = config::programme_item(index);
+  g.item = item;
+  g.item_index = index;
+  switch (item.kind) {
+    case programme::Kind::kChirp:
+      g.sweep.configure(sweep_settings(item.axis));
+      g.sweep.start();
       break;
+    case programme::Kind::kDoublet:
+      g.doublet.configure(doublet_settings(item.axis));
+      g.doublet.start();
+      break;
+    case programme::Kind::kMission:
+      if (config::kProgrammeHasMission) {
+        g.mission_active = gps::mission_fix_refusals(g.gps, config::mission_fix(), g.now_ms) == 0 &&
+                           g.navigator.start_mission(g_mission, g.frame);
+      }
+      break;
+    case programme::Kind::kNone: break;
   }
 }
 
@@ -187,7 +216,7 @@ void init() {
   g.law.reset();
 
   g.navigator.configure(config::nav_config());
-  config::load_mission(g_mission);
+  if (config::kProgrammeHasMission) config::load_mission(g_mission);
 
   if (g.resume) {
     // Back from a watchdog reset in flight: the saved gyro bias, no calibration, no boot grace.
@@ -252,14 +281,18 @@ void control_task() {
   const bool armed = g.supervisor.armed();
   if (armed && !was_armed) g.law.reset();  // bumpless start from the current state
 
-  // The programmed script (channel 5) runs only in normal armed flight (and a mission only with
-  // its sensors).
-  if (!safety::script_allowed(g.supervisor.state(), config::kScript == config::Script::kMission, g.imu.healthy())) {
+  // The programme (channel 5) runs only in normal armed flight (and a mission only with its
+  // sensors).
+  const bool mission_next = config::programme_item(g.programme.current()).kind == programme::Kind::kMission;
+  const programme::Edge edge = g.script_event == receiver::Switch::Event::kOn    ? programme::Edge::kOn
+                               : g.script_event == receiver::Switch::Event::kOff ? programme::Edge::kOff
+                                                                                 : programme::Edge::kNone;
+  const programme::Decision d = g.programme.update(
+      edge, safety::script_allowed(g.supervisor.state(), mission_next, g.imu.healthy()), item_running());
+  if (d.action == programme::Action::kStop) {
     stop_script();
-  } else if (g.script_event == receiver::Switch::Event::kOn) {
-    start_script();
-  } else if (g.script_event == receiver::Switch::Event::kOff) {
-    stop_script();
+  } else if (d.action == programme::Action::kStart) {
+    start_item(d.item);
   }
   g.script_event = receiver::Switch::Event::kNone;
 
@@ -379,7 +412,10 @@ Telemetry telemetry() {
   t.setpoints = g.flown_sp;
   t.commands = g.flown_u;
   t.script = g.sweep.active() ? g.sweep.output() : g.doublet.active() ? g.doublet.output() : 0.0f;
-  t.script_axis = (uint8_t)(g.doublet.active() ? config::doublet_config().axis : config::sweep_config().axis);
+  const bool running = script_running();
+  t.script_kind = (uint8_t)(running ? g.item.kind : programme::Kind::kNone);
+  t.script_axis = (uint8_t)(running && g.item.kind != programme::Kind::kMission ? g.item.axis : chirp::Axis::kRoll);
+  t.script_item = g.item_index;
   t.accel_m_s2 = g.sample.accel_m_s2;
   t.receiver = g.receiver.pulses();
   t.gps_fix = gps::is_measured_fix(g.gps);

@@ -78,7 +78,9 @@ struct Telemetry {
   quad::Setpoints setpoints;       // what the law was given (script and failsafe included)
   quad::VirtualCommands commands;  // U1..U4 after the script
   float script;                    // the chirp or doublet signal this iteration (0 when off)
-  uint8_t script_axis;             // chirp::Axis of the running script
+  uint8_t script_kind;             // programme::Kind of the running item (0: none)
+  uint8_t script_axis;             // chirp::Axis of the running chirp or doublet (0 otherwise)
+  uint8_t script_item;             // index of the last item started in config::kProgramme
   quad::Vec3f accel_m_s2;
   quad::ReceiverPulses receiver;
   bool gps_fix;

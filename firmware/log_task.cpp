@@ -44,6 +44,7 @@ void append_row(uint32_t t_us, const flight::Status& s, const flight::Telemetry&
   r.collective_sp = fmt::to_i16(tm.setpoints.collective, fmt::row_per_unit::collective_sp);
   r.script = fmt::to_i16(tm.script, fmt::row_per_unit::script);
   r.script_axis = tm.script_axis;
+  r.script_kind = tm.script_kind;
   r.roll_rad = fmt::to_i16(s.attitude.roll_rad, fmt::row_per_unit::roll_rad);
   r.pitch_rad = fmt::to_i16(s.attitude.pitch_rad, fmt::row_per_unit::pitch_rad);
   r.yaw_rad = fmt::to_i16(s.attitude.yaw_rad, fmt::row_per_unit::yaw_rad);
@@ -141,6 +142,9 @@ void run() {
   in.state = (uint8_t)s.state;
   in.rc_link = s.rc_link;
   in.script_active = s.script_active;
+  in.script_kind = tm.script_kind;
+  in.script_axis = tm.script_axis;
+  in.script_item = tm.script_item;
   in.sensors_healthy = s.imu_healthy;
   fmt::Event events[logger::EventTracker::kMaxEventsPerUpdate];
   uint8_t n = g_events.update(in, t_us, events);

@@ -111,6 +111,11 @@ void Sweep::add_to(quad::VirtualCommands& u) const {
   if (config_.injection == Injection::kVirtualCommand) add_axis(config_.axis, output_, u);
 }
 
+void Doublet::configure(const DoubletConfig& config) {
+  config_ = config;
+  abort();
+}
+
 void Doublet::start() {
   running_ = true;
   t_s_ = 0;

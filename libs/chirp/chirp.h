@@ -94,6 +94,9 @@ struct DoubletConfig {
 class Doublet {
  public:
   explicit Doublet(const DoubletConfig& config = DoubletConfig()) : config_(config) {}
+  // Stops it and takes the new settings for the next start().
+  void configure(const DoubletConfig& config);
+  const DoubletConfig& config() const { return config_; }
   void start();
   void abort();
   float update(float dt_s);

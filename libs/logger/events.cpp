@@ -25,7 +25,9 @@ uint8_t EventTracker::update(const EventInputs& now, uint32_t t_us, format::Even
       out[n++] = make_event(t_us, now.rc_link ? format::kEventRcRegained : format::kEventRcLost, 0, 0);
     }
     if (now.script_active != last_.script_active) {
-      out[n++] = make_event(t_us, now.script_active ? format::kEventScriptStart : format::kEventScriptStop, 0, 0);
+      const EventInputs& item = now.script_active ? now : last_;  // a stop names what stopped
+      out[n++] = make_event(t_us, now.script_active ? format::kEventScriptStart : format::kEventScriptStop,
+                            item.script_kind, (uint32_t)item.script_axis | (uint32_t)item.script_item << 8);
     }
     const uint8_t lost = (uint8_t)(last_.sensors_healthy & ~now.sensors_healthy);
     const uint8_t back = (uint8_t)(now.sensors_healthy & ~last_.sensors_healthy);

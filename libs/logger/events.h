@@ -14,6 +14,9 @@ struct EventInputs {
   uint8_t state;        // safety::State, logged with failsafe events
   bool rc_link;
   bool script_active;
+  uint8_t script_kind;  // of the running item, carried by script-start/stop (log_format.h)
+  uint8_t script_axis;
+  uint8_t script_item;
   uint8_t sensors_healthy;  // quad::SensorBit mask
 };
 

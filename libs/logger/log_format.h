@@ -30,7 +30,7 @@ constexpr uint8_t kVersion = 1;
 constexpr uint8_t kBlockSchema = 1u << 0;
 constexpr uint16_t kHeaderBytes = 20;
 constexpr uint16_t kCrcOffset = 510;
-constexpr uint16_t kPayloadBytes = kCrcOffset - kHeaderBytes;  // 490: 7 rows of 70 bytes
+constexpr uint16_t kPayloadBytes = kCrcOffset - kHeaderBytes;  // 490: 6 rows of 71 bytes + 64 spare
 
 // Record type bytes.
 constexpr uint8_t kRecordRow = 0x01;     // every control iteration
@@ -86,6 +86,7 @@ struct QUAD_LOG_PACKED ColRecord {
   X(collective_sp, int16_t, 'h', 1e-4f, "")               \
   X(script, int16_t, 'h', 1e-4f, "")                      \
   X(script_axis, uint8_t, 'B', 1.0f, "")                  \
+  X(script_kind, uint8_t, 'B', 1.0f, "")                  \
   X(roll_rad, int16_t, 'h', 1e-4f, "rad")                 \
   X(pitch_rad, int16_t, 'h', 1e-4f, "rad")                \
   X(yaw_rad, int16_t, 'h', 1e-4f, "rad")                  \
@@ -153,7 +154,8 @@ namespace row_per_unit {
 QUAD_LOG_ROW_COLUMNS(QUAD_LOG_PER_UNIT)
 }
 #undef QUAD_LOG_PER_UNIT
-static_assert(sizeof(Row) == 70, "7 rows fill a block's payload");
+// 6 rows a block leave 64 bytes for the GPS, status and event records of the same 60 ms.
+static_assert(sizeof(Row) == 71, "the row size is what the card's throughput figures were measured with");
 static_assert(sizeof(ColRecord) == 30, "schema record size is part of the format");
 static_assert(sizeof(FmtRecord) == 12, "schema record size is part of the format");
 
@@ -168,8 +170,8 @@ enum EventCode : uint8_t {
   kEventSensorRecovered = 7,// a: healthy mask now, b: mask before
   kEventRcLost = 8,
   kEventRcRegained = 9,
-  kEventScriptStart = 10,
-  kEventScriptStop = 11,
+  kEventScriptStart = 10,   // a: programme::Kind (1 chirp, 2 doublet, 3 mission), b: axis | item << 8
+  kEventScriptStop = 11,    // a, b: as the start
 };
 
 // The schema as data, for the writer (flash on the AVR) and for tests.

@@ -1,0 +1,1 @@
+quad_library(programme SOURCES programme.cpp DEPENDS chirp)
