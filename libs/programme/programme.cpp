@@ -10,9 +10,11 @@ Decision Programme::update(Edge edge, bool allowed, bool item_active) {
   }
   if (!allowed || edge == Edge::kOff) {
     // Stop whatever runs, even an item that is done but still flying (a mission holding at its
-    // last waypoint). One still running is aborted: next_ stays, the next flip runs it again.
+    // last waypoint). One still running is aborted, and the list moves on all the same.
+    const uint8_t stopped = next_;
+    if (running_) next_ = (uint8_t)((next_ + 1) % count_);
     running_ = false;
-    return {Action::kStop, next_};
+    return {Action::kStop, stopped};
   }
   if (!running_ && edge == Edge::kOn) {
     running_ = true;

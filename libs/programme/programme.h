@@ -8,7 +8,9 @@
 //     next flip starts the item after it (a done mission holds its last waypoint until the flip
 //     off stops it);
 //   - flipping off while an item runs aborts it, and so does leaving normal armed flight (a
-//     failsafe, a disarm): an aborted item is not done, the next flip runs it again;
+//     failsafe, a disarm); the next flip runs the item after it all the same, so a quick
+//     on-off flick skips an item (its first trim hold has no excitation), and an aborted one is
+//     flown again by going once round the list;
 //   - after the last item the list starts over.
 //
 // Pure: the caller says what the switch did and whether an item is still running.
@@ -51,7 +53,7 @@ class Programme {
   // The running item, or the one the next flip starts.
   uint8_t current() const { return next_; }
   uint8_t count() const { return count_; }
-  uint16_t completed() const { return completed_; }  // items run to their end since power-up
+  uint16_t completed() const { return completed_; }  // items run to their end (not aborted)
 
  private:
   uint8_t count_;

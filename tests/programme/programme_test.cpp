@@ -39,7 +39,7 @@ TEST(Programme, EachFlipStartsTheNextItemAndTheListStartsOver) {
   EXPECT_EQ(p.current(), 0);
 }
 
-TEST(Programme, FlipOffAbortsAndTheNextFlipRunsTheSameItemAgain) {
+TEST(Programme, FlipOffAbortsAndTheNextFlipRunsTheNextItem) {
   Programme p(3);
   Runner r;
   ASSERT_EQ(p.update(Edge::kOn, true, false).item, 0);
@@ -48,13 +48,22 @@ TEST(Programme, FlipOffAbortsAndTheNextFlipRunsTheSameItemAgain) {
   ASSERT_EQ(p.update(Edge::kNone, true, r.active()).action, Action::kNone);
   programme::Decision d = p.update(Edge::kOff, true, r.active());
   EXPECT_EQ(d.action, Action::kStop);
-  EXPECT_EQ(d.item, 0);
+  EXPECT_EQ(d.item, 0);  // names the item it stops
   r.left = 0;  // the caller stopped it
   EXPECT_FALSE(p.running());
-  EXPECT_EQ(p.completed(), 0);
+  EXPECT_EQ(p.completed(), 0);  // aborted, not done
   d = p.update(Edge::kOn, true, r.active());
   EXPECT_EQ(d.action, Action::kStart);
-  EXPECT_EQ(d.item, 0);
+  EXPECT_EQ(d.item, 1);
+}
+
+TEST(Programme, QuickFlicksSkipToTheWantedItemAndWrapAround) {
+  Programme p(3);
+  for (uint8_t want : {0, 1, 2, 0, 1}) {
+    ASSERT_EQ(p.update(Edge::kOn, true, false).item, want);
+    ASSERT_EQ(p.update(Edge::kOff, true, true).action, Action::kStop);
+  }
+  EXPECT_EQ(p.current(), 2);
 }
 
 TEST(Programme, LeavingNormalFlightAbortsAndNothingStartsUntilAllowed) {
@@ -66,7 +75,7 @@ TEST(Programme, LeavingNormalFlightAbortsAndNothingStartsUntilAllowed) {
   // While not allowed, a flip starts nothing and is not remembered.
   EXPECT_EQ(p.update(Edge::kOn, false, false).action, Action::kStop);
   EXPECT_EQ(p.update(Edge::kNone, true, false).action, Action::kNone);
-  EXPECT_EQ(p.update(Edge::kOn, true, false).item, 0);  // the aborted item again
+  EXPECT_EQ(p.update(Edge::kOn, true, false).item, 1);  // the list moved on
 }
 
 TEST(Programme, AnItemThatCannotStartCountsAsDone) {

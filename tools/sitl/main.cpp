@@ -105,6 +105,31 @@ int run_board(const std::string& link, double seconds, std::FILE* console) {
   return 0;
 }
 
+// Blank for a value not known (NaN): no GPS fix sent yet, no valid firmware position.
+std::string track_csv(const sitl::Simulation& sim) {
+  std::string out = "t_s,north_m,east_m,alt_m,gps_north_m,gps_east_m,fw_north_m,fw_east_m\n";
+  char b[64];
+  auto put = [&](double v, const char* sep) {
+    if (std::isfinite(v)) {
+      std::snprintf(b, sizeof b, "%.3f%s", v, sep);
+    } else {
+      std::snprintf(b, sizeof b, "%s", sep);
+    }
+    out += b;
+  };
+  for (const sitl::TraceRow& r : sim.trace()) {
+    put(r.t_s, ",");
+    put(r.north_m, ",");
+    put(r.east_m, ",");
+    put(r.alt_m, ",");
+    put(r.gps_north_m, ",");
+    put(r.gps_east_m, ",");
+    put(r.fw_north_m, ",");
+    put(r.fw_east_m, "\n");
+  }
+  return out;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -112,7 +137,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", QUAD_TOOL_VERSION);
   sitl::Options opt;
   opt.elf = "build/avr/firmware/quadfc.elf";
-  std::string scenario_path, json_path, console_path, plot_path, sd_path;
+  std::string scenario_path, json_path, console_path, plot_path, sd_path, track_path;
   int seed = -1;
   double duration = 0;
   bool quiet = false, progress = false, bench = false;
@@ -138,7 +163,12 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1000.0, 100000.0));
   app.add_option("--seed", seed, "override the scenario's seed")->check(CLI::Range(0, 2147483647));
   app.add_option("--duration", duration, "override the scenario's duration (s)")->check(CLI::Range(0.001, 36000.0));
-  app.add_flag("--progress", progress, "a line per simulated second on stderr (default for runs over 10 s)");
+  app.add_option("--track", track_path,
+                 "CSV of the position about the origin at 100 Hz: truth, the simulated GPS's report, the "
+                 "firmware's estimate (m)");
+  app.add_flag("--progress", progress,
+               "progress on stderr: the phase, the firmware's state, the simulated time (default for runs over "
+               "10 s; a line rewritten each second on a terminal, else a line per change and every 10 s)");
   app.add_flag("--quiet", quiet, "no progress lines");
   app.add_flag("--bench", bench, "print the real-time factor and the firmware's timing figures");
   try {
@@ -213,6 +243,7 @@ int main(int argc, char** argv) {
   try {
     cli_io::Outputs outputs;
     if (!json_path.empty()) outputs.add(json_path, summary.dump(2) + "\n");
+    if (!track_path.empty()) outputs.add(track_path, track_csv(*sim));
     if (!plot_path.empty() && !write_plot(outputs.stage(plot_path), *sim, opt.scenario.name, &error)) {
       throw cli_io::BadInput("plot: " + error);
     }

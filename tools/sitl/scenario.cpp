@@ -21,7 +21,9 @@ const std::set<std::string>& quantities() {
       "failsafes", "i2c_recoveries", "fw_loop_max", "console", "status_lines",
       // the harness's own measurements
       "max_loop_cycles", "loop_overruns", "tick_jitter_cycles", "iterations", "resets",
-      "stack_bytes", "twi_bytes", "spi_bytes"};
+      "stack_bytes", "twi_bytes", "spi_bytes",
+      // the model's true position about the origin (m) and the scenario's waypoints reached
+      "north", "east", "distance", "waypoints_reached"};
   return q;
 }
 
@@ -165,6 +167,11 @@ bool check_event(const std::vector<std::string>& w, std::string* why) {
     return true;
   }
   if (cmd == "stuck-loop" || cmd == "brownout") return want(1);
+  if (cmd == "phase") {
+    if (w.size() >= 2) return true;
+    *why = "phase wants a name";
+    return false;
+  }
   if (cmd == "gust") {
     double s = 0;
     if (!want(3)) return false;
@@ -215,6 +222,14 @@ bool parse_scenario(const std::string& text, const std::string& name, Scenario* 
       s.origin_lat_deg = a;
       s.origin_lon_deg = b;
       s.origin_alt_m = c;
+    } else if (w[0] == "waypoint") {
+      Waypoint wp;
+      wp.line = n;
+      if (w.size() != 4 || !parse_number(w[1], &wp.north_m) || !parse_number(w[2], &wp.east_m) ||
+          !parse_number(w[3], &wp.radius_m) || wp.radius_m <= 0 || std::fabs(wp.north_m) > 1e5 ||
+          std::fabs(wp.east_m) > 1e5)
+        return fail("waypoint wants north and east of the origin (m, |x| <= 100 km) and a radius > 0 (m)");
+      s.waypoints.push_back(wp);
     } else if (w[0] == "battery" && w.size() == 2) {
       if (!parse_number(w[1], &a) || a < 0 || a > 20.1) return fail("battery wants pack volts (0..20)");
       s.battery_v = a;

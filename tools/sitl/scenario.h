@@ -16,6 +16,10 @@
 //   6.0 brownout                 the supply dips: the chip resets with BORF set
 //   6.0 gust 80 0.5              a roll gust for 0.5 s: rotor thrust pushed as by 80 us more on
 //                                the left pair, 80 us less on the right (negative: the other way)
+//   6.0 phase chirp roll         names what the flight is doing from here (progress line, events)
+//   waypoint 20 0 3              a point north/east of the origin (m) and its radius (m): the
+//                                harness counts those the true position reaches, in order
+//                                (quantity waypoints_reached)
 //   at 7.5 expect |roll| < 5     assertions: `at T`, `by T` (true at some time between the last
 //                                event written above it and T),
 //   from 5 to 8 expect ...       (true throughout), `end expect ...` (at the end of the run)
@@ -54,6 +58,11 @@ struct Event {
   int line = 0;
 };
 
+struct Waypoint {
+  double north_m = 0, east_m = 0, radius_m = 0;
+  int line = 0;
+};
+
 struct Scenario {
   std::string name;
   uint32_t seed = 1;
@@ -62,6 +71,7 @@ struct Scenario {
   double battery_v = 16.0;  // the paper's 4S pack at 4.0 V a cell (firmware/config.h)
   std::vector<Event> events;  // sorted by time (stable)
   std::vector<Assertion> assertions;
+  std::vector<Waypoint> waypoints;  // in the order they must be reached
 };
 
 // Parses a scenario; false and "line N: reason" in *error on bad input.

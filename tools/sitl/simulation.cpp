@@ -184,6 +184,7 @@ struct Simulation::Impl {
   avr_uart_t* gps_uart = nullptr;
   uint64_t gps_bytes = 0;
   double gps_noise_n = 0, gps_noise_e = 0;
+  double gps_reported_n = NAN, gps_reported_e = NAN;  // the last fix sent, about the origin (m)
 
   // USART1 <-> UDP
   int udp = -1;
@@ -196,7 +197,8 @@ struct Simulation::Impl {
   std::string console, line;
   struct Status {
     std::string state, rx, cal;
-    double imu = NAN, fw_roll = NAN, fw_pitch = NAN, fw_yaw = NAN;
+    double imu = NAN, fw_roll = NAN, fw_pitch = NAN, fw_yaw = NAN, fw_north = NAN, fw_east = NAN;
+    bool script = false;
     double fw_overruns = 0, fw_missed = 0, failsafes = 0, i2c_recoveries = 0, fw_loop_max = 0, fw_loop_avg = 0;
     int lines = 0;
     std::string last_flight_line, last_loop_line;
@@ -230,6 +232,12 @@ struct Simulation::Impl {
   uint64_t trace_every = 160000, next_trace = 0;
   double max_abs_roll = 0, max_abs_pitch = 0, max_alt = 0, armed_s = 0;
   std::string last_state;
+  std::string phase = "power-up";  // the scenario's last `phase`
+  std::string progress_shown;       // what the last progress line said (without the time)
+  double progress_shown_s = -1e9;
+  bool progress_tty = false;
+  size_t waypoint_i = 0;             // the next waypoint to reach
+  std::vector<double> waypoint_reached_s, waypoint_closest_m;
 
   // VCD
   std::unique_ptr<avr_vcd_t> vcd;
@@ -338,6 +346,10 @@ struct Simulation::Impl {
       gps_noise_e = 0.9 * gps_noise_e + 0.6 * gauss(rng);
     }
     const double n = o.x[model::kX] + gps_noise_n, e = o.x[model::kY] + gps_noise_e;
+    if (gps_mode != "outage") {
+      gps_reported_n = n;
+      gps_reported_e = e;
+    }
     fix.lat_deg = opt.scenario.origin_lat_deg + n / r_earth * kRad2Deg;
     fix.lon_deg = opt.scenario.origin_lon_deg + e / (r_earth * std::cos(opt.scenario.origin_lat_deg / kRad2Deg)) * kRad2Deg;
     fix.alt_m = opt.scenario.origin_alt_m + o.altitude_m() + 0.5 * gauss(rng);
@@ -452,13 +464,42 @@ struct Simulation::Impl {
       record_trace();
       next_trace += trace_every;
     }
-    if (opt.progress && (now() / step_cycles) % (uint64_t)opt.physics_hz == 0) {
-      std::fprintf(stderr, "quad-sitl: %s t=%.0f s state=%s\n", opt.scenario.name.c_str(), t,
-                   status.state.empty() ? "?" : status.state.c_str());
-    }
+    if (opt.progress && (now() / step_cycles) % (uint64_t)opt.physics_hz == 0) progress_line(t);
+    track_waypoints(t);
     if (now() >= end_cycle) {
       finished = true;
       attention = true;
+    }
+  }
+
+  // On a terminal one line rewritten every simulated second; otherwise (a log, ctest) a line when
+  // the phase or the firmware's state changes and every 10 simulated seconds.
+  void progress_line(double t) {
+    const std::string what = "phase=" + phase + " state=" + (status.state.empty() ? "?" : status.state) +
+                             (status.script ? " script" : "");
+    if (progress_tty) {
+      std::fprintf(stderr, "\rquad-sitl: %s t=%.0f/%.0f s %s\033[K", opt.scenario.name.c_str(), t,
+                   opt.scenario.duration_s, what.c_str());
+      std::fflush(stderr);
+      return;
+    }
+    if (what == progress_shown && t - progress_shown_s < 10 - 1e-6) return;
+    std::fprintf(stderr, "quad-sitl: %s t=%.0f/%.0f s %s\n", opt.scenario.name.c_str(), t, opt.scenario.duration_s,
+                 what.c_str());
+    progress_shown = what;
+    progress_shown_s = t;
+  }
+
+  void track_waypoints(double t) {
+    const auto& wps = opt.scenario.waypoints;
+    if (waypoint_i >= wps.size()) return;
+    const model::Output o = quad.output();
+    const double d = std::hypot(o.x[model::kX] - wps[waypoint_i].north_m, o.x[model::kY] - wps[waypoint_i].east_m);
+    waypoint_closest_m[waypoint_i] = std::min(waypoint_closest_m[waypoint_i], d);
+    if (d <= wps[waypoint_i].radius_m) {
+      waypoint_reached_s[waypoint_i] = t;
+      log_event("waypoint " + std::to_string(waypoint_i + 1) + " reached");
+      ++waypoint_i;
     }
   }
 
@@ -541,6 +582,9 @@ struct Simulation::Impl {
     } else if (c == "brownout") {
       brownout_pending = true;
       attention = true;
+    } else if (c == "phase") {
+      phase.clear();
+      for (size_t i = 1; i < w.size(); ++i) phase += (i > 1 ? " " : "") + w[i];
     } else if (c == "gust") {
       gust_us = num(1);
       gust_until_s = now_s() + num(2);
@@ -596,6 +640,14 @@ struct Simulation::Impl {
         if (field(l, "rx", &v)) status.rx = v;
         if (field(l, "cal", &v)) status.cal = v;
         if (field(l, "imu", &v)) status.imu = (double)std::strtol(v.c_str(), nullptr, 16);
+        status.script = l.size() >= 7 && l.compare(l.size() - 7, 7, " script") == 0;
+        double north = NAN, east = NAN;
+        if (field(l, "ne", &v) && std::sscanf(v.c_str(), "%lf,%lf", &north, &east) == 2) {
+          status.fw_north = north;
+          status.fw_east = east;
+        } else {
+          status.fw_north = status.fw_east = NAN;
+        }
         if (field(l, "rpy", &v)) {
           double a = NAN, b = NAN, c = NAN;
           if (std::sscanf(v.c_str(), "%lf,%lf,%lf", &a, &b, &c) == 3) {
@@ -649,6 +701,10 @@ struct Simulation::Impl {
     if (q == "rotor_min") return num(*std::min_element(o.rotor_rad_s.begin(), o.rotor_rad_s.end()));
     if (q == "rotor_max") return num(*std::max_element(o.rotor_rad_s.begin(), o.rotor_rad_s.end()));
     if (q == "on_ground") return num(o.on_ground ? 1 : 0);
+    if (q == "north") return num(o.x[model::kX]);
+    if (q == "east") return num(o.x[model::kY]);
+    if (q == "distance") return num(std::hypot(o.x[model::kX], o.x[model::kY]));
+    if (q == "waypoints_reached") return num((double)waypoint_i);
     if (q.size() == 4 && q.compare(0, 3, "esc") == 0) return num(esc_us[q[3] - '1']);
     if (q == "esc_min") return num(*std::min_element(esc_us, esc_us + 4));
     if (q == "esc_max") return num(*std::max_element(esc_us, esc_us + 4));
@@ -760,6 +816,12 @@ struct Simulation::Impl {
     r.alt_m = o.altitude_m();
     r.fw_roll_deg = status.fw_roll;
     r.fw_pitch_deg = status.fw_pitch;
+    r.north_m = o.x[model::kX];
+    r.east_m = o.x[model::kY];
+    r.gps_north_m = gps_reported_n;
+    r.gps_east_m = gps_reported_e;
+    r.fw_north_m = status.fw_north;
+    r.fw_east_m = status.fw_east;
     for (int i = 0; i < 4; ++i) r.esc_us[i] = esc_us[i];
     for (int i = 0; i < 6; ++i) r.stick_us[i] = wire_cut[i] ? 0 : stick[i];
     trace.push_back(r);
@@ -928,6 +990,9 @@ struct Simulation::Impl {
     step_cycles = (uint64_t)std::llround(kFcpu / opt.physics_hz);
     end_cycle = (uint64_t)std::llround(opt.scenario.duration_s * kFcpu);
     trace_every = (uint64_t)std::llround(kFcpu / opt.trace_hz);
+    progress_tty = isatty(STDERR_FILENO) != 0;
+    waypoint_reached_s.assign(opt.scenario.waypoints.size(), NAN);
+    waypoint_closest_m.assign(opt.scenario.waypoints.size(), INFINITY);
     next_step = step_cycles;
     frame_start = (uint64_t)(0.005 * kFcpu);  // the receiver's first frame 5 ms after power-up
     build_frame();
@@ -1093,6 +1158,7 @@ bool Simulation::run(std::string* error) {
   }
   s.read_console();
   s.check_assertions(true);
+  if (s.opt.progress && s.progress_tty) std::fputc('\n', stderr);  // end the rewritten line
   s.stack_high_water = std::max(s.stack_high_water, s.scan_stack());
   s.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   s.cpu_s = (double)(std::clock() - c0) / CLOCKS_PER_SEC;
@@ -1180,6 +1246,16 @@ nlohmann::json Simulation::summary() const {
                  {"final_east_m", std::round(o.x[model::kY] * 1000) / 1000},
                  {"last_touchdown_m_s", std::round(s.quad.last_touchdown_speed_m_s() * 1000) / 1000},
                  {"armed_or_failsafe_s", std::round(s.armed_s * 1000) / 1000}};
+  nlohmann::json wps = nlohmann::json::array();
+  for (size_t i = 0; i < s.opt.scenario.waypoints.size(); ++i) {
+    const Waypoint& w = s.opt.scenario.waypoints[i];
+    nlohmann::json row = {{"north_m", w.north_m}, {"east_m", w.east_m}, {"radius_m", w.radius_m},
+                          {"reached", i < s.waypoint_i}};
+    if (i < s.waypoint_i) row["t_s"] = std::round(s.waypoint_reached_s[i] * 1e4) / 1e4;
+    if (std::isfinite(s.waypoint_closest_m[i])) row["closest_m"] = std::round(s.waypoint_closest_m[i] * 1000) / 1000;
+    wps.push_back(row);
+  }
+  j["waypoints"] = wps;
   j["firmware"] = {{"state", s.status.state}, {"status_lines", s.status.lines},
                    {"last_status", s.status.last_flight_line}, {"last_loop", s.status.last_loop_line},
                    {"resets", s.resets}};

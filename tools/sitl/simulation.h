@@ -30,13 +30,17 @@ struct Options {
   int udp_port = 0;            // USART1 <-> UDP on 127.0.0.1 (0: off)
   std::string vcd_path;        // pin and bus trace
   bool gdb = false;            // wait for avr-gdb on port 1234
-  bool progress = false;       // a line per simulated second on stderr
+  bool progress = false;       // progress lines on stderr: the phase and the simulated time
   double trace_hz = 100;       // samples kept for plots and the flight metrics
 };
 
 // One sample of the flight, for plots.
 struct TraceRow {
   double t_s, roll_deg, pitch_deg, yaw_deg, alt_m, fw_roll_deg, fw_pitch_deg;
+  // Position about the scenario's origin (m): the model's truth, what the simulated GPS last
+  // reported (truth plus its wandering error), the firmware's estimate from its status line
+  // (1 Hz; NaN while it has no valid position).
+  double north_m, east_m, gps_north_m, gps_east_m, fw_north_m, fw_east_m;
   double esc_us[4];
   double stick_us[6];
 };
