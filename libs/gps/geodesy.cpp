@@ -125,4 +125,11 @@ Location LocalFrame::from_ne_m(float north_m, float east_m) const {
   return p;
 }
 
+void ground_velocity_ne_m_s(const NmeaParser& parser, float& north_m_s, float& east_m_s) {
+  const float course_rad = (float)parser.course_cdeg() * (3.14159265f / 18000.0f);
+  const float speed = parser.speed_m_s();
+  north_m_s = speed * cosf(course_rad);
+  east_m_s = speed * sinf(course_rad);
+}
+
 }  // namespace gps

@@ -264,6 +264,10 @@ inline bool is_measured_fix(const NmeaParser& parser) {
   return parser.has_fix() && (!parser.valid(kFixQuality) || is_measured_fix(parser.fix_quality()));
 }
 
+// The ground velocity (speed over ground along the true course) as north/east m/s, for the
+// Kalman filter's velocity update: the fix's position alone leaves the velocity a second late.
+void ground_velocity_ne_m_s(const NmeaParser& parser, float& north_m_s, float& east_m_s);
+
 // ---- is the fix good enough to start a mission? ------------------------------------------------
 // What a mission start asks of the receiver; the numbers live in firmware/config.h.
 struct FixRequirement {

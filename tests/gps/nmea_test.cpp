@@ -448,3 +448,23 @@ TEST(NmeaParser, ResetForgetsEverything) {
 }
 
 }  // namespace
+
+namespace {
+// The Kalman filter's velocity update: speed over ground along the true course, north/east.
+TEST(GroundVelocity, SpeedAlongTheCourseIntoNorthAndEast) {
+  struct Case {
+    const char* course;
+    double north, east;
+  } cases[] = {{"000.0", 1, 0}, {"090.0", 0, 1}, {"180.0", -1, 0}, {"270.0", 0, -1}, {"045.0", 0.70711, 0.70711}};
+  for (const Case& c : cases) {
+    gps::NmeaParser p;
+    // 10 knots = 5.1444 m/s
+    feed(p, sentence(std::string("GPRMC,123519,A,4807.038,N,01131.000,E,010.0,") + c.course + ",230394,003.1,W"));
+    ASSERT_TRUE(p.updated(gps::kCourse)) << c.course;
+    float n = 99, e = 99;
+    gps::ground_velocity_ne_m_s(p, n, e);
+    EXPECT_NEAR(n, 5.14444 * c.north, 1e-3) << c.course;
+    EXPECT_NEAR(e, 5.14444 * c.east, 1e-3) << c.course;
+  }
+}
+}  // namespace

@@ -70,6 +70,17 @@ foreach(_fat 16 32)
   set_tests_properties(sitl.sd_log_fat${_fat} PROPERTIES LABELS "sitl" TIMEOUT 300)
 endforeach()
 
+# The demo flight's short version (issue 13; the full one is demo_flight.txt, a benchmark): the
+# roll chirp of the programme flown from channel 5, its segment found in the log off the card.
+# 0.0785 rad: 10 % of the 45 deg stick limit (config::kExcitationFraction).
+add_test(NAME sitl.demo_roll
+  COMMAND ${CMAKE_COMMAND} -DSITL=$<TARGET_FILE:quad-sitl> -DLOG=$<TARGET_FILE:quad-log> -DELF=${QUAD_AVR_IMAGE}
+          -DSCENARIO=${CMAKE_CURRENT_SOURCE_DIR}/demo_roll.txt -DMKFS=${QUAD_MKFS_VFAT_SITL}
+          -DFSCK=${QUAD_FSCK_VFAT_SITL} -DFAT=16 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/demo_roll -DMIN_ROWS=5000
+          -DSEGMENT_KIND=1 -DSEGMENT_AXIS=0 -DMIN_SEGMENT_S=29 -DMIN_AMPLITUDE=0.075 -DMAX_AMPLITUDE=0.082
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/sd_flight_check.cmake)
+set_tests_properties(sitl.demo_roll PROPERTIES LABELS "sitl" TIMEOUT 300)
+
 # Outputs all-or-nothing, as every quad-* tool (issue 18).
 add_test(NAME sitl.partial_output
   COMMAND ${CMAKE_COMMAND} -DTOOL=$<TARGET_FILE:quad-sitl> -DELF=${QUAD_AVR_IMAGE}
