@@ -36,7 +36,7 @@ void append_row(uint32_t t_us, const flight::Status& s, const flight::Telemetry&
   r.rc2_us = tm.receiver.pulse_us[1];
   r.rc3_us = tm.receiver.pulse_us[2];
   r.rc4_us = tm.receiver.pulse_us[3];
-  r.rc5_us = tm.receiver.pulse_us[4];
+  r.rc5_us = fmt::to_u8(tm.receiver.pulse_us[4], fmt::row_per_unit::rc5_us);
   r.rc6_us = tm.receiver.pulse_us[5];
   r.roll_sp_rad = fmt::to_i16(tm.setpoints.roll_rad, fmt::row_per_unit::roll_sp_rad);
   r.pitch_sp_rad = fmt::to_i16(tm.setpoints.pitch_rad, fmt::row_per_unit::pitch_sp_rad);

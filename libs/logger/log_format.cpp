@@ -43,6 +43,13 @@ uint16_t to_u16(float value, float per_unit) {
   return (uint16_t)(r + 0.5f);
 }
 
+uint8_t to_u8(float value, float per_unit) {
+  float r = value * per_unit;
+  if (!(r > 0.0f)) return 0;
+  if (r >= 255.0f) return 255;
+  return (uint8_t)(r + 0.5f);
+}
+
 void put_u16(uint8_t* p, uint16_t v) {
   p[0] = (uint8_t)v;
   p[1] = (uint8_t)(v >> 8);

@@ -30,7 +30,7 @@ constexpr uint8_t kVersion = 1;
 constexpr uint8_t kBlockSchema = 1u << 0;
 constexpr uint16_t kHeaderBytes = 20;
 constexpr uint16_t kCrcOffset = 510;
-constexpr uint16_t kPayloadBytes = kCrcOffset - kHeaderBytes;  // 490: 6 rows of 71 bytes + 64 spare
+constexpr uint16_t kPayloadBytes = kCrcOffset - kHeaderBytes;  // 490: 7 rows of 70 bytes
 
 // Record type bytes.
 constexpr uint8_t kRecordRow = 0x01;     // every control iteration
@@ -78,7 +78,7 @@ struct QUAD_LOG_PACKED ColRecord {
   X(rc2_us, uint16_t, 'H', 1.0f, "us")                    \
   X(rc3_us, uint16_t, 'H', 1.0f, "us")                    \
   X(rc4_us, uint16_t, 'H', 1.0f, "us")                    \
-  X(rc5_us, uint16_t, 'H', 1.0f, "us")                    \
+  X(rc5_us, uint8_t, 'B', 8.0f, "us")                     \
   X(rc6_us, uint16_t, 'H', 1.0f, "us")                    \
   X(roll_sp_rad, int16_t, 'h', 1e-4f, "rad")              \
   X(pitch_sp_rad, int16_t, 'h', 1e-4f, "rad")             \
@@ -154,8 +154,9 @@ namespace row_per_unit {
 QUAD_LOG_ROW_COLUMNS(QUAD_LOG_PER_UNIT)
 }
 #undef QUAD_LOG_PER_UNIT
-// 6 rows a block leave 64 bytes for the GPS, status and event records of the same 60 ms.
-static_assert(sizeof(Row) == 71, "the row size is what the card's throughput figures were measured with");
+// rc5_us (the programme switch) is kept to 8 us in a byte to make room for script_kind: 7 rows
+// of 70 bytes fill a block, and the ring's 28 rows ride out a 200 ms card stall.
+static_assert(sizeof(Row) == 70, "7 rows fill a block's payload");
 static_assert(sizeof(ColRecord) == 30, "schema record size is part of the format");
 static_assert(sizeof(FmtRecord) == 12, "schema record size is part of the format");
 
@@ -195,6 +196,7 @@ extern const uint8_t kRecordCount;
 // stores 0).
 int16_t to_i16(float value, float per_unit);
 uint16_t to_u16(float value, float per_unit);
+uint8_t to_u8(float value, float per_unit);
 
 // Header helpers (little-endian on every target).
 void put_u16(uint8_t* p, uint16_t v);

@@ -2,6 +2,8 @@
 // segment of a flight without the ROW columns.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "events.h"
 
 namespace {
@@ -39,4 +41,17 @@ TEST(Events, ScriptStartAndStopNameTheItem) {
   EXPECT_EQ(out[0].b, 1u | 4u << 8);
 }
 
+}  // namespace
+
+namespace {
+// rc5_us is stored in a byte of 8 us: the switch positions stay apart, out-of-range saturates.
+TEST(LogFormat, ByteColumnsRoundAndSaturate) {
+  const float per = logger::format::row_per_unit::rc5_us;
+  EXPECT_EQ(logger::format::to_u8(1024.0f, per), 128);
+  EXPECT_EQ(logger::format::to_u8(2000.0f, per), 250);
+  EXPECT_EQ(logger::format::to_u8(1403.0f, per), 175);  // 1400 us, to the nearest 8
+  EXPECT_EQ(logger::format::to_u8(2100.0f, per), 255);  // saturated, not wrapped
+  EXPECT_EQ(logger::format::to_u8(-5.0f, per), 0);
+  EXPECT_EQ(logger::format::to_u8(NAN, per), 0);
+}
 }  // namespace

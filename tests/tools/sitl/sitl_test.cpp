@@ -37,10 +37,28 @@ TEST(Scenario, ParsesSettingsEventsAndAssertions) {
   EXPECT_EQ(s.assertions[3].cond.text, "reset=power-on");
 }
 
+TEST(Scenario, PhasesAndWaypoints) {
+  sitl::Scenario s;
+  std::string err;
+  ASSERT_TRUE(sitl::parse_scenario("duration 60\nwaypoint 20 -5 3\nwaypoint 0 0 2.5\n2 phase chirp roll\n"
+                                   "end expect waypoints_reached == 2\nat 3 expect distance < 5\n",
+                                   "t", &s, &err))
+      << err;
+  ASSERT_EQ(s.waypoints.size(), 2u);
+  EXPECT_EQ(s.waypoints[0].north_m, 20);
+  EXPECT_EQ(s.waypoints[0].east_m, -5);
+  EXPECT_EQ(s.waypoints[1].radius_m, 2.5);
+  ASSERT_EQ(s.events.size(), 1u);
+  EXPECT_EQ(s.events[0].words, (std::vector<std::string>{"phase", "chirp", "roll"}));
+  EXPECT_EQ(s.assertions.size(), 2u);
+}
+
 TEST(Scenario, RejectsBadInputWithTheLine) {
   const char* bad[] = {"1 roll\n", "1 fly 3\n", "x roll 1500\n", "at 2 expect rol < 3\n", "at 2 expect roll ~ 3\n",
                        "at 2 expect state < armed\n", "1 wire 7 cut\n", "1 sensor lidar absent\n", "duration -1\n",
-                       "at 99 expect roll < 1\n", "from 5 to 4 expect roll < 1\n", "1 glitch 2 0\n", "at 1 roll < 3\n"};
+                       "at 99 expect roll < 1\n", "from 5 to 4 expect roll < 1\n", "1 glitch 2 0\n", "at 1 roll < 3\n",
+                       "1 phase\n", "waypoint 20 0\n", "waypoint 20 0 0\n", "waypoint x 0 3\n",
+                       "at 2 expect waypoints < x\n"};
   for (const char* text : bad) {
     sitl::Scenario s;
     std::string err;
