@@ -80,6 +80,14 @@ add_test(NAME sitl.demo_roll
           -DSEGMENT_KIND=1 -DSEGMENT_AXIS=0 -DMIN_SEGMENT_S=29 -DMIN_AMPLITUDE=0.075 -DMAX_AMPLITUDE=0.082
           -P ${CMAKE_CURRENT_SOURCE_DIR}/sd_flight_check.cmake)
 set_tests_properties(sitl.demo_roll PROPERTIES LABELS "sitl" TIMEOUT 300)
+# The mission item reached through the programme (five flicks skip the others) and started.
+add_test(NAME sitl.demo_mission_start
+  COMMAND ${CMAKE_COMMAND} -DSITL=$<TARGET_FILE:quad-sitl> -DLOG=$<TARGET_FILE:quad-log> -DELF=${QUAD_AVR_IMAGE}
+          -DSCENARIO=${CMAKE_CURRENT_SOURCE_DIR}/demo_mission_start.txt -DMKFS=${QUAD_MKFS_VFAT_SITL}
+          -DFSCK=${QUAD_FSCK_VFAT_SITL} -DFAT=16 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/demo_mission_start -DMIN_ROWS=3500
+          -DSEGMENT_KIND=3 -DSEGMENT_AXIS=0 -DMIN_SEGMENT_S=11 -DMIN_AMPLITUDE=0 -DMAX_AMPLITUDE=0
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/sd_flight_check.cmake)
+set_tests_properties(sitl.demo_mission_start PROPERTIES LABELS "sitl" TIMEOUT 300)
 
 # Outputs all-or-nothing, as every quad-* tool (issue 18).
 add_test(NAME sitl.partial_output
