@@ -125,7 +125,16 @@ int cmd_info(const std::string& path) {
     for (auto* r : ev) {
       int c = (int)r->values[code];
       const char* name = c > 0 && c < (int)(sizeof kEventNames / sizeof kEventNames[0]) ? kEventNames[c] : "?";
-      printf("  %10.3f s  %-16s a=%.0f b=%.0f\n", r->values[t], name, r->values[a], r->values[b]);
+      printf("  %10.3f s  %-16s a=%.0f b=%.0f", r->values[t], name, r->values[a], r->values[b]);
+      if (c == 10 || c == 11) {  // script start/stop: a = script_kind, b = axis + 256 x item (docs/logging.md)
+        static const char* kinds[] = {"none", "chirp", "doublet", "mission"};
+        static const char* axes[] = {"roll", "pitch", "yaw"};
+        const int kind = (int)r->values[a], axis = (int)r->values[b] % 256, item = (int)r->values[b] / 256;
+        if (kind >= 1 && kind <= 3 && axis >= 0 && axis <= 2) {
+          printf("  (%s%s%s, item %d)", kinds[kind], kind == 3 ? "" : " ", kind == 3 ? "" : axes[axis], item);
+        }
+      }
+      printf("\n");
     }
   }
   return 0;

@@ -70,24 +70,28 @@ foreach(_fat 16 32)
   set_tests_properties(sitl.sd_log_fat${_fat} PROPERTIES LABELS "sitl" TIMEOUT 300)
 endforeach()
 
-# The demo flight's short version (issue 13; the full one is demo_flight.txt, a benchmark): the
-# roll chirp of the programme flown from channel 5, its segment found in the log off the card.
-# 0.0785 rad: 10 % of the 45 deg stick limit (config::kExcitationFraction).
-add_test(NAME sitl.demo_roll
-  COMMAND ${CMAKE_COMMAND} -DSITL=$<TARGET_FILE:quad-sitl> -DLOG=$<TARGET_FILE:quad-log> -DELF=${QUAD_AVR_IMAGE}
-          -DSCENARIO=${CMAKE_CURRENT_SOURCE_DIR}/demo_roll.txt -DMKFS=${QUAD_MKFS_VFAT_SITL}
-          -DFSCK=${QUAD_FSCK_VFAT_SITL} -DFAT=16 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/demo_roll -DMIN_ROWS=5000
-          -DSEGMENT_KIND=1 -DSEGMENT_AXIS=0 -DMIN_SEGMENT_S=29 -DMIN_AMPLITUDE=0.075 -DMAX_AMPLITUDE=0.082
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/sd_flight_check.cmake)
-set_tests_properties(sitl.demo_roll PROPERTIES LABELS "sitl" TIMEOUT 300)
-# The mission item reached through the programme (five flicks skip the others) and started.
-add_test(NAME sitl.demo_mission_start
-  COMMAND ${CMAKE_COMMAND} -DSITL=$<TARGET_FILE:quad-sitl> -DLOG=$<TARGET_FILE:quad-log> -DELF=${QUAD_AVR_IMAGE}
-          -DSCENARIO=${CMAKE_CURRENT_SOURCE_DIR}/demo_mission_start.txt -DMKFS=${QUAD_MKFS_VFAT_SITL}
-          -DFSCK=${QUAD_FSCK_VFAT_SITL} -DFAT=16 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/demo_mission_start -DMIN_ROWS=3500
-          -DSEGMENT_KIND=3 -DSEGMENT_AXIS=0 -DMIN_SEGMENT_S=11 -DMIN_AMPLITUDE=0 -DMAX_AMPLITUDE=0
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/sd_flight_check.cmake)
-set_tests_properties(sitl.demo_mission_start PROPERTIES LABELS "sitl" TIMEOUT 300)
+# The demo flight's short versions (issue 13; the full ones, demo_flight.txt and demo_mission.txt,
+# are benchmarks): a programme item flown from channel 5 and its segment found in the log off the
+# card. name|min rows|script_kind|script_axis|min segment s|peak |script| range.
+#   demo_roll: the roll chirp, 10 % of the 45 deg stick limit (config::kExcitationFraction).
+#   demo_mission_start: five flicks skip to the mission item, which starts (no excitation).
+foreach(_case "demo_roll|5000|1|0|29|0.075|0.082" "demo_mission_start|3500|3|0|11|0|0")
+  string(REPLACE "|" ";" _p "${_case}")
+  list(GET _p 0 _name)
+  list(GET _p 1 _rows)
+  list(GET _p 2 _kind)
+  list(GET _p 3 _axis)
+  list(GET _p 4 _len)
+  list(GET _p 5 _amin)
+  list(GET _p 6 _amax)
+  add_test(NAME sitl.${_name}
+    COMMAND ${CMAKE_COMMAND} -DSITL=$<TARGET_FILE:quad-sitl> -DLOG=$<TARGET_FILE:quad-log> -DELF=${QUAD_AVR_IMAGE}
+            -DSCENARIO=${CMAKE_CURRENT_SOURCE_DIR}/${_name}.txt -DMKFS=${QUAD_MKFS_VFAT_SITL}
+            -DFSCK=${QUAD_FSCK_VFAT_SITL} -DFAT=16 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/${_name} -DMIN_ROWS=${_rows}
+            -DSEGMENT_KIND=${_kind} -DSEGMENT_AXIS=${_axis} -DMIN_SEGMENT_S=${_len} -DMIN_AMPLITUDE=${_amin}
+            -DMAX_AMPLITUDE=${_amax} -P ${CMAKE_CURRENT_SOURCE_DIR}/sd_flight_check.cmake)
+  set_tests_properties(sitl.${_name} PROPERTIES LABELS "sitl" TIMEOUT 300)
+endforeach()
 
 # Outputs all-or-nothing, as every quad-* tool (issue 18).
 add_test(NAME sitl.partial_output
