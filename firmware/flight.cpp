@@ -336,7 +336,7 @@ void gps_task() {
     g.frame.to_ne_m(g.gps.location(), north_m, east_m);
     g.kalman.update_position(north_m, east_m);
     // RMC's speed and course of the same epoch: without them the filter's velocity comes from
-    // the positions alone, a second or more late, and the navigator's velocity loop overshoots.
+    // the positions alone, a second or more late.
     if (g.gps.updated(gps::kSpeed) && g.gps.updated(gps::kCourse)) {
       float vn, ve;
       gps::ground_velocity_ne_m_s(g.gps, vn, ve);
