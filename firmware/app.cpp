@@ -42,7 +42,7 @@ void task_report_log() { report::log_line(); }
 
 // The task table: rate (Hz, dividing config::kLoopHz) and budget (us) of everything the loop
 // runs, in execution order within a tick. Budgets are the measured worst cases with margin
-// (README, "Measured figures").
+// (docs/figures.md).
 const char kNameSensors[] PROGMEM = "sensors";
 const char kNameRadio[] PROGMEM = "radio";
 const char kNameControl[] PROGMEM = "control";
