@@ -212,6 +212,68 @@ TYPED_TEST(LawConformance, IntegratorsHeldWhileDisarmedAndBelowTakeOff) {
   }
 }
 
+// The vertical modes: a law closes its height and climb-rate loops the right way round, or
+// (a law without them) flies sp.collective; never the wrong way. A bad altitude or climb rate
+// gives sp.collective, and kCollective is always sp.collective.
+template <class Law>
+float vertical_collective(quad::VerticalMode mode, float altitude_sp_m, float climb_sp_m_s, float altitude_m,
+                          float climb_m_s, int steps = 1) {
+  Law law;
+  law.set_armed(true);
+  quad::Setpoints sp = kTrimSp;
+  sp.vertical_mode = mode;
+  sp.altitude_m = altitude_sp_m;
+  sp.climb_rate_m_s = climb_sp_m_s;
+  quad::AttitudeState s = kLevel;
+  s.altitude_m = altitude_m;
+  s.climb_rate_m_s = climb_m_s;
+  float u = 0;
+  for (int i = 0; i < steps; ++i) u = law.update(s, sp, kDt).collective;
+  return u;
+}
+
+TYPED_TEST(LawConformance, VerticalModesPushTheRightWayOrFlyTheCollective) {
+  using quad::VerticalMode;
+  // Below the height setpoint / climbing slower than asked: more collective (or the same).
+  EXPECT_GE(vertical_collective<TypeParam>(VerticalMode::kAltitude, 5.0f, 0, 4.0f, 0), 0.5f);
+  EXPECT_LE(vertical_collective<TypeParam>(VerticalMode::kAltitude, 5.0f, 0, 6.0f, 0), 0.5f);
+  EXPECT_GE(vertical_collective<TypeParam>(VerticalMode::kClimbRate, 0, 1.0f, 0, 0), 0.5f);
+  EXPECT_LE(vertical_collective<TypeParam>(VerticalMode::kClimbRate, 0, -0.5f, 0, 0), 0.5f);
+  // At the setpoint nothing changes, however long.
+  EXPECT_FLOAT_EQ(vertical_collective<TypeParam>(VerticalMode::kAltitude, 3.0f, 0, 3.0f, 0, 300), 0.5f);
+  EXPECT_FLOAT_EQ(vertical_collective<TypeParam>(VerticalMode::kClimbRate, 0, -0.5f, 2.0f, -0.5f, 300), 0.5f);
+  // kCollective ignores height and climb rate.
+  EXPECT_EQ(vertical_collective<TypeParam>(VerticalMode::kCollective, 5.0f, 1.0f, 0, -3.0f, 100), 0.5f);
+  // A non-finite height or climb rate in a vertical mode: the collective setpoint.
+  EXPECT_EQ(vertical_collective<TypeParam>(VerticalMode::kAltitude, 5.0f, 0, NAN, 0), 0.5f);
+  EXPECT_EQ(vertical_collective<TypeParam>(VerticalMode::kClimbRate, 0, 1.0f, 0, INFINITY), 0.5f);
+}
+
+// The shipped laws have the loops of vertical_loop.h: a height error is corrected, a climb-rate
+// error is integrated out, and the integral is held while disarmed.
+TEST(ShippedLaws, CloseTheVerticalLoops) {
+  using quad::VerticalMode;
+  for (int which = 0; which < 2; ++which) {
+    auto f = which == 0 ? &vertical_collective<control::CascadePid> : &vertical_collective<control::StateFeedback>;
+    EXPECT_GT(f(VerticalMode::kAltitude, 5.0f, 0, 4.0f, 0, 1), 0.55f) << which;
+    EXPECT_LT(f(VerticalMode::kAltitude, 5.0f, 0, 6.0f, 0, 1), 0.45f) << which;
+    // A persistent climb-rate error grows the command (the integral).
+    EXPECT_GT(f(VerticalMode::kClimbRate, 0, 0.5f, 0, 0, 200), f(VerticalMode::kClimbRate, 0, 0.5f, 0, 0, 1) + 0.02f)
+        << which;
+    // The height loop's climb-rate request is limited (2.5 m/s): 100 m off asks no more than 10 m off.
+    EXPECT_EQ(f(VerticalMode::kAltitude, 100.0f, 0, 0, 0, 1), f(VerticalMode::kAltitude, 10.0f, 0, 0, 0, 1)) << which;
+  }
+  control::CascadePid law;
+  law.set_armed(false);
+  quad::Setpoints sp = kTrimSp;
+  sp.vertical_mode = VerticalMode::kClimbRate;
+  sp.climb_rate_m_s = 1.0f;
+  const float first = law.update(kLevel, sp, kDt).collective;
+  float u = first;
+  for (int i = 0; i < 300; ++i) u = law.update(kLevel, sp, kDt).collective;
+  EXPECT_FLOAT_EQ(u, first);
+}
+
 TEST(LawRegistry, TheGeneratedListHasBothShippedLaws) {
   const char* names[] = {QUAD_CONTROL_LAW_NAMES};
   ASSERT_GE(QUAD_CONTROL_LAW_COUNT, 2);

@@ -88,6 +88,7 @@ bool CascadePid::configure(const Config& c) {
 }
 
 void CascadePid::reset() {
+  vertical_.reset();
   roll_angle_.reset();
   pitch_angle_.reset();
   roll_rate_.reset();
@@ -153,7 +154,7 @@ quad::VirtualCommands CascadePid::update(const quad::AttitudeState& s, const qua
   float tau_y = pitch_rate_.compute(pitch_rate_sp, s.pitch_rate_rad_s);
   float tau_z = yaw_rate_.compute(yaw_rate_sp, s.yaw_rate_rad_s);
 
-  last_.collective = clampf(sp.collective, 0.0f, 1.0f);
+  last_.collective = vertical_.update(s, sp, dt_s, !held_);
   last_.roll = clampf(tau_x * kRollUPerNm, -1.0f, 1.0f);
   last_.pitch = clampf(tau_y * kPitchUPerNm, -1.0f, 1.0f);
   last_.yaw = clampf(tau_z * kYawUPerNm, -1.0f, 1.0f);

@@ -7,13 +7,15 @@
 //          U2      = tau_x / airframe::kRollTorquePerU_Nm
 //   pitch: the same with pitch, q, U3
 //   yaw:   tau_z   = PID_yaw(yaw_rate_sp - r);  U4 = tau_z / airframe::kYawTorquePerU_Nm
-//   U1 = the collective setpoint (no altitude loop in the paper)
+//   U1 = the collective setpoint (no altitude loop in the paper); in vertical_mode kAltitude or
+//   kClimbRate the shared height and climb-rate loops of vertical_loop.h
 // Rate mode on roll or pitch skips the angle loop (the rate setpoint goes to the rate loop);
 // angle mode on yaw adds a heading P loop in front of the yaw-rate loop.
 // Contract: control_law.h.
 #pragma once
 
 #include "control_law.h"
+#include "vertical_loop.h"
 #include "pid.h"
 
 namespace control {
@@ -70,6 +72,7 @@ class CascadePid {
   float heading_kp_per_s_ = 0;
   float max_yaw_rate_rad_s_ = 0;
   float max_tilt_rate_rad_s_ = 0;
+  VerticalLoop vertical_;  // vertical_mode kAltitude / kClimbRate (vertical_loop.h)
   quad::VirtualCommands last_ = {0, 0, 0, 0};
   bool armed_ = false;
   bool held_ = true;

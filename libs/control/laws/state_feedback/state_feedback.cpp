@@ -60,6 +60,7 @@ bool StateFeedback::configure(const Config& c) {
 }
 
 void StateFeedback::reset() {
+  vertical_.reset();
   prime_ = true;
   last_ = {0, 0, 0, 0};
 }
@@ -107,7 +108,7 @@ quad::VirtualCommands StateFeedback::update(const quad::AttitudeState& s, const 
     }
     u[i] = clampf(acc, -1.0f, 1.0f);
   }
-  last_.collective = clampf(sp.collective, 0.0f, 1.0f);
+  last_.collective = vertical_.update(s, sp, dt_s, !held_);
   last_.roll = u[0];
   last_.pitch = u[1];
   last_.yaw = u[2];

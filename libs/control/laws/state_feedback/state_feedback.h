@@ -10,6 +10,7 @@
 #pragma once
 
 #include "control_law.h"
+#include "vertical_loop.h"
 
 namespace control {
 
@@ -48,6 +49,7 @@ class StateFeedback {
   float takeoff_collective_ = 0.3f;
   float max_yaw_error_rad_ = 0.5f;
   float yaw_ref_rad_ = 0;
+  VerticalLoop vertical_;  // vertical_mode kAltitude / kClimbRate (vertical_loop.h)
   quad::VirtualCommands last_ = {0, 0, 0, 0};
   bool armed_ = false;
   bool held_ = true;

@@ -1,0 +1,1 @@
+quad_library(altitude SOURCES altitude.cpp DEPENDS quad_types)
