@@ -34,6 +34,7 @@ const Transition kTable[] PROGMEM = {
     {kArmed, State::kFailsafeHold, Reason::kKillChannelLost, 0, kKillChannelOk},
     {kHold | kDescend, State::kArmed, Reason::kRecovered, kRcRecovered, kKillSwitchOn | kFailsafeLatched},
     {kHold, State::kFailsafeDescend, Reason::kHoldExpired, kHoldExpired, 0},
+    {kDescend, State::kDisarmed, Reason::kLanded, kTouchdown | kHeightValid, 0},
     {kDescend, State::kDisarmed, Reason::kDescendExpired, kDescendExpired, 0},
     {bit(State::kDisarmed), State::kArmed, Reason::kArmed, kArmRequest | kArmingConditions, kKillSwitchOn},
 };
@@ -166,6 +167,8 @@ uint32_t conditions(const Observations& o, const Limits& l) {
   if (o.motor_output_ok) c |= kMotorOutputOk;
   if (o.battery_ok) c |= kBatteryOk;
   if (o.battery_critical) c |= kBatteryCritical;
+  if (o.height_valid) c |= kHeightValid;
+  if (o.touchdown) c |= kTouchdown;
   return c;
 }
 
@@ -196,7 +199,13 @@ State Supervisor::update(uint32_t conditions, float pilot_collective, uint16_t d
   throttle_low_ms_ = (state_ == State::kArmed && (conditions & kThrottleLow)) ? add_ms(throttle_low_ms_, dt_ms) : 0;
 
   if (state_ == State::kFailsafeHold && in_state_ms_ >= config_.hold_ms) conditions |= kHoldExpired;
-  if (state_ == State::kFailsafeDescend && in_state_ms_ >= config_.descend_ms) conditions |= kDescendExpired;
+  fallback_ms_ = state_ != State::kFailsafeDescend ? 0
+                 : (conditions & kHeightValid)       ? fallback_ms_
+                                                     : add_ms(fallback_ms_, dt_ms);
+  if (state_ == State::kFailsafeDescend &&
+      (fallback_ms_ >= config_.descend_ms || in_state_ms_ >= config_.controlled_descend_ms)) {
+    conditions |= kDescendExpired;
+  }
   if (radio_ok && link_ok_ms_ >= config_.recovery_ms) conditions |= kRcRecovered;
   if (tilt_ms_ >= config_.tumble_ms) conditions |= kTumbled;
   if (throttle_low_ms_ >= config_.landed_ms) conditions |= kLanded;
@@ -243,7 +252,7 @@ void Supervisor::restore_armed(float collective, Reason failsafe) {
   failsafe_reason_ = latches(failsafe) ? failsafe : Reason::kNone;
 }
 
-quad::Setpoints Supervisor::apply(const quad::Setpoints& pilot) const {
+quad::Setpoints Supervisor::apply(const quad::Setpoints& pilot, bool height_valid, float hover_collective) const {
   quad::Setpoints sp = pilot;
   if (state_ == State::kFailsafeHold || state_ == State::kFailsafeDescend || restore_ms_) {
     sp.roll_rad = 0;
@@ -255,6 +264,11 @@ quad::Setpoints Supervisor::apply(const quad::Setpoints& pilot) const {
     sp.collective = state_ == State::kFailsafeDescend ? config_.descent_collective : hold_collective_;
     if (state_ == State::kFailsafeDescend && hold_collective_ < sp.collective) {
       sp.collective = hold_collective_;  // never climb in a failsafe
+    }
+    if (height_valid && !restore_ms_) {
+      sp.vertical_mode = quad::VerticalMode::kClimbRate;
+      sp.climb_rate_m_s = state_ == State::kFailsafeDescend ? -config_.descent_rate_m_s : 0.0f;
+      sp.collective = state_ == State::kFailsafeDescend ? hover_collective - config_.descent_margin : hover_collective;
     }
   } else if (state_ == State::kDisarmed) {
     sp.collective = 0;

@@ -12,6 +12,11 @@
 // is on the ground, so disarm at once; otherwise stage 1 holds level attitude at the last
 // collective for 1 s (a short dropout rides through), then stage 2 holds level at a descent
 // collective for up to 20 s and disarms. A link back for 0.5 s returns control to the pilot.
+// With a valid height estimate (kHeightValid) the two stages fly the vertical loops instead:
+// stage 1 holds the height (climb rate 0), stage 2 descends at descent_rate_m_s (ArduCopter
+// LAND_SPEED 50 cm/s) for up to controlled_descend_ms and ends when the landing detector says
+// kTouchdown (disarm on the ground). The fixed descent collective stays the fallback whenever the
+// estimate is invalid; descend_ms then counts the time flown on it.
 // After a failsafe disarm the switch must be cycled to arm again (no automatic re-arm).
 // Numbers: Betaflight stage 1 1.5 s, recovery 0.5 s; MultiWii 1 s then 20 s (anchors, B1, B10).
 //
@@ -55,6 +60,8 @@ enum Condition : uint32_t {
   kBatteryOk = 1ul << 11,        // pack above the warning level
   kBatteryCritical = 1ul << 15,  // pack below the critical level for the sustain time (battery.h)
   kTumbleTilt = 1ul << 16,       // tilt beyond the tumble limit now (tilt_beyond())
+  kHeightValid = 1ul << 20,      // the vertical estimate (libs/altitude) is valid: descend on it
+  kTouchdown = 1ul << 21,        // the landing detector (libs/altitude) says on the ground
   // Derived by the Supervisor from its own timers, not by the caller:
   kHoldExpired = 1ul << 12,      // stage 1 over
   kDescendExpired = 1ul << 13,   // stage 2 over
@@ -134,6 +141,8 @@ struct Observations {
   bool motor_output_ok;
   bool battery_ok;           // battery::Monitor::ok_to_arm()
   bool battery_critical;     // battery::Monitor::critical()
+  bool height_valid = false; // altitude::VerticalEstimator::valid()
+  bool touchdown = false;    // altitude::LandDetector::landed()
 };
 struct Limits {
   float throttle_low_collective;
@@ -152,6 +161,12 @@ struct Config {
   uint16_t descend_ms = 20000;
   uint16_t recovery_ms = 500;
   float descent_collective = 0.35f;  // a little below hover for the default airframe (0 .. 1)
+  // With a valid height estimate: the descent's climb rate (ArduCopter LAND_SPEED 50 cm/s), its
+  // time limit (60 s: 30 m at 0.5 m/s), and how far below the learnt hover the collective's
+  // feed-forward sits (so a law without a vertical loop still sinks on it).
+  float descent_rate_m_s = 0.5f;
+  uint16_t controlled_descend_ms = 60000;
+  float descent_margin = 0.03f;
   uint16_t tumble_ms = 1000;
   uint16_t landed_ms = 5000;
   // After a restore (watchdog reset in flight), how long a link not yet seen is not yet a loss:
@@ -189,7 +204,10 @@ class Supervisor {
 
   // Replaces the pilot's setpoints while in failsafe: level, no yaw rate, and the stage's
   // collective. `pilot` is what the sticks say; returns what the control law should get.
-  quad::Setpoints apply(const quad::Setpoints& pilot) const;
+  quad::Setpoints apply(const quad::Setpoints& pilot) const { return apply(pilot, false, 0.0f); }
+  // The same with the vertical estimate: valid (kHeightValid) and the learnt hover collective
+  // make the stages fly climb-rate setpoints (VerticalMode::kClimbRate) instead of a collective.
+  quad::Setpoints apply(const quad::Setpoints& pilot, bool height_valid, float hover_collective) const;
 
  private:
   Config config_;
@@ -199,6 +217,7 @@ class Supervisor {
   uint16_t tilt_ms_ = 0;
   uint16_t throttle_low_ms_ = 0;
   uint16_t restore_ms_ = 0;    // > 0: restored, link not yet heard
+  uint16_t fallback_ms_ = 0;   // in stage 2 without a valid height estimate
   float good_collective_ = 0;  // the pilot's collective while the link was last good
   float hold_collective_ = 0;  // what stage 1 holds
   uint32_t last_refusal_ = 0;

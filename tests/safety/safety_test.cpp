@@ -191,6 +191,70 @@ Supervisor flying_supervisor(float collective = 0.55f) {
   return s;
 }
 
+TEST(Supervisor, WithAValidHeightTheFailsafeHoldsThenDescendsAtTheRateUntilTouchdown) {
+  Supervisor s = flying_supervisor();
+  const uint32_t lost = (uint32_t)((kFlying | safety::kHeightValid) & ~safety::kRcLinkOk);
+  s.update(lost, 0.0f, kDt);
+  ASSERT_EQ(s.state(), State::kFailsafeHold);
+  quad::Setpoints sp = s.apply({0.2f, 0, 0, 0.9f}, true, 0.6f);
+  EXPECT_EQ(sp.vertical_mode, quad::VerticalMode::kClimbRate);  // stage 1: hold the height
+  EXPECT_EQ(sp.climb_rate_m_s, 0.0f);
+  EXPECT_FLOAT_EQ(sp.collective, 0.6f);
+  EXPECT_EQ(sp.roll_rad, 0.0f);
+  run(s, lost, 100);
+  ASSERT_EQ(s.state(), State::kFailsafeDescend);
+  sp = s.apply({0, 0, 0, 0.9f}, true, 0.6f);
+  EXPECT_EQ(sp.vertical_mode, quad::VerticalMode::kClimbRate);
+  EXPECT_FLOAT_EQ(sp.climb_rate_m_s, -0.5f);  // LAND_SPEED
+  EXPECT_FLOAT_EQ(sp.collective, 0.57f);      // the learnt hover less the margin
+  // No estimate: the fixed descent collective, as before.
+  sp = s.apply({0, 0, 0, 0.9f}, false, 0.6f);
+  EXPECT_EQ(sp.vertical_mode, quad::VerticalMode::kCollective);
+  EXPECT_FLOAT_EQ(sp.collective, 0.35f);
+  // 20 s of descent is not the end while the estimate is valid (10 m at 0.5 m/s takes 20 s)...
+  run(s, lost, 3000);
+  EXPECT_EQ(s.state(), State::kFailsafeDescend);
+  // ...touchdown is, with the reason "landed".
+  s.update(lost | safety::kTouchdown, 0.0f, kDt);
+  EXPECT_EQ(s.state(), State::kDisarmed);
+  EXPECT_EQ(s.last_reason(), safety::Reason::kLanded);
+}
+
+TEST(Supervisor, TheControlledDescentHasItsOwnLimitAndTheFallbackCountsOnlyItsOwnTime) {
+  Supervisor s = flying_supervisor();
+  const uint32_t lost = (uint32_t)((kFlying | safety::kHeightValid) & ~safety::kRcLinkOk);
+  run(s, lost, 101);
+  ASSERT_EQ(s.state(), State::kFailsafeDescend);
+  // A touchdown without a valid estimate means nothing.
+  run(s, (lost & ~safety::kHeightValid) | safety::kTouchdown, 10);
+  EXPECT_EQ(s.state(), State::kFailsafeDescend);
+  // 30 s on the estimate, then 19.8 s on the fallback: still descending; 20 s of fallback: over.
+  run(s, lost, 3000);
+  run(s, lost & ~safety::kHeightValid, 1980);
+  EXPECT_EQ(s.state(), State::kFailsafeDescend);
+  run(s, lost & ~safety::kHeightValid, 10);
+  EXPECT_EQ(s.state(), State::kDisarmed);
+  EXPECT_EQ(s.last_reason(), safety::Reason::kDescendExpired);
+  // On the estimate alone the limit is 60 s.
+  Supervisor t = flying_supervisor();
+  run(t, lost, 101);
+  run(t, lost, 5999);
+  EXPECT_EQ(t.state(), State::kFailsafeDescend);
+  run(t, lost, 1);
+  EXPECT_EQ(t.state(), State::kDisarmed);
+  EXPECT_EQ(t.last_reason(), safety::Reason::kDescendExpired);
+}
+
+TEST(Conditions, HeightValidityAndTouchdownAreObserved) {
+  const safety::Limits l = safety::make_limits(0.05f, 0.4f, 1.0f, 4000);
+  safety::Observations o = {true, true, false, false, 0.5f, true, 0, 0, 0xFF, true, 5000, true, true, true, false};
+  EXPECT_EQ(safety::conditions(o, l) & (safety::kHeightValid | safety::kTouchdown), 0u);
+  o.height_valid = true;
+  o.touchdown = true;
+  EXPECT_EQ(safety::conditions(o, l) & (safety::kHeightValid | safety::kTouchdown),
+            safety::kHeightValid | safety::kTouchdown);
+}
+
 TEST(Supervisor, KillActsWithTheStickLinkDownInEveryArmedState) {
   for (int stage = 0; stage < 3; ++stage) {
     Supervisor s = flying_supervisor();
