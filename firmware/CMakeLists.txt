@@ -1,7 +1,7 @@
 # The firmware. On the AVR: the image quadfc.elf, .hex, .map and a size report that fails the
 # build over budget, the flash target, and the benchmark image. On the host: the same bring-up,
 # loop and wiring as a library (firmware_app) over the host HAL, for the end-to-end tests.
-set(QUAD_FIRMWARE_LIBS hal scheduler textfmt quad_types receiver safety battery stick_mapping
+set(QUAD_FIRMWARE_LIBS hal scheduler textfmt quad_types receiver safety battery stick_mapping altitude
     imu attitude filters control mixer chirp gps nav airframe logger)
 set(QUAD_FIRMWARE_SOURCES app.cpp console.cpp flight.cpp log_task.cpp report.cpp)
 

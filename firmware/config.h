@@ -6,6 +6,7 @@
 #include <stdint.h>
 
 #include "airframe.h"
+#include "altitude.h"
 #include "battery.h"
 #include "chirp.h"
 #include "gps.h"
@@ -147,14 +148,47 @@ static_assert(kTumbleTilt_rad > 45.0f * 3.14159265f / 180.0f,
 // ---- IMU (GY-80 on I2C) -----------------------------------------------------------------------
 inline imu::Config imu_config() { return imu::Config(); }  // orientation: arrow forward, parts up
 
+// ---- height: vertical estimator, altitude hold, controlled descent (docs/altitude.md) --------
+// Altitude hold is channel 7 (PK6 = A14, PCINT22): a two-position switch, "on" above
+// kSwitchHigh_us. Channels 5 and 6 are the script and the kill switch; a six-channel receiver
+// (the paper's AR6255) leaves channel 7 silent, which is "off". Throttle stick at centre holds the
+// height, deflection past the dead band commands a climb rate up to the limits below.
+constexpr uint8_t kAltHoldDebounceFrames = 5;  // ~110 ms: a mode change is not urgent
+constexpr float kPilotSpeedUp_m_s = 2.5f;      // ArduCopter PILOT_SPEED_UP default 250 cm/s
+constexpr float kPilotSpeedDown_m_s = 2.5f;    // PILOT_SPEED_DN default 0 = PILOT_SPEED_UP
+constexpr float kPilotAccelZ_m_s2 = 2.5f;      // PILOT_ACCEL_Z default 250 cm/s/s
+constexpr float kThrottleDeadband = 0.1f;      // THR_DZ default 100 (of 1000) each side of centre
+// The failsafe descends at this rate on the estimate (ArduCopter LAND_SPEED default 50 cm/s).
+constexpr float kLandSpeed_m_s = 0.5f;
+constexpr uint16_t kControlledDescend_ms = 60000;  // 30 m at 0.5 m/s; then disarm as before
+constexpr float kDescentMargin = 0.03f;            // the descent's feed-forward: learnt hover - this
+inline altitude::EstimatorConfig vertical_config() { return altitude::EstimatorConfig(); }
+inline altitude::HoldConfig hold_config() {
+  altitude::HoldConfig c;
+  c.deadband = kThrottleDeadband;
+  c.climb_max_m_s = kPilotSpeedUp_m_s;
+  c.descend_max_m_s = kPilotSpeedDown_m_s;
+  c.accel_max_m_s2 = kPilotAccelZ_m_s2;
+  return c;
+}
+// The hover collective starts from the airframe's figure and is learnt in flight.
+inline altitude::HoverConfig hover_config() {
+  altitude::HoverConfig c;
+  c.initial = airframe::kHoverCommand;
+  return c;
+}
+inline altitude::LandConfig land_config() { return altitude::LandConfig(); }
+static_assert(kLandSpeed_m_s > 0.1f && kLandSpeed_m_s <= kPilotSpeedDown_m_s, "a descent rate the pilot could fly");
+
 // ---- safety ------------------------------------------------------------------------------------
 constexpr uint16_t kFailsafeHold_ms = 1000;
 constexpr uint16_t kFailsafeDescend_ms = 20000;
 constexpr uint16_t kTumble_ms = 1000;     // Crazyflie's supervisor
 constexpr uint16_t kLanded_ms = 5000;     // Betaflight auto_disarm_delay (ArduCopter DISARM_DELAY: 10 s)
 constexpr uint16_t kRestoreGrace_ms = 250;
-// Stage 2 of the failsafe: a touch below hover, level. There is no climb-rate loop, so the
-// craft settles into a slow descent; trim this for your craft's weight.
+// Stage 2 of the failsafe without a valid height estimate (the fallback): a touch below hover,
+// level, so the craft settles into a slow descent; trim this for your craft's weight. With a
+// valid estimate stage 2 descends at kLandSpeed_m_s instead (below).
 constexpr float kDescentCollective = airframe::kHoverCommand - 0.03f;
 inline safety::Config safety_config() {
   safety::Config c;
@@ -164,6 +198,9 @@ inline safety::Config safety_config() {
   c.tumble_ms = kTumble_ms;
   c.landed_ms = kLanded_ms;
   c.restore_grace_ms = kRestoreGrace_ms;
+  c.descent_rate_m_s = kLandSpeed_m_s;
+  c.controlled_descend_ms = kControlledDescend_ms;
+  c.descent_margin = kDescentMargin;
   return c;
 }
 static_assert(kDescentCollective < airframe::kHoverCommand && kDescentCollective > kThrottleLowCollective,

@@ -2,8 +2,10 @@
 // in the order the header gives, with the configuration from config.h.
 #include "flight.h"
 
+#include <math.h>
 #include <string.h>
 
+#include "altitude.h"
 #include "attitude.h"
 #include "battery.h"
 #include "chirp.h"
@@ -48,10 +50,17 @@ struct Flight {
   quad::Setpoints flown_sp = {};
   quad::VirtualCommands flown_u = {};
 
+  // ---- height (libs/altitude, docs/altitude.md) ----
+  altitude::VerticalEstimator vertical{config::vertical_config()};
+  altitude::AltitudeHold alt_hold{config::hold_config()};
+  altitude::HoverLearner hover{config::hover_config()};
+  altitude::LandDetector land{config::land_config()};
+
   // ---- pilot ----
   receiver::Receiver receiver{config::receiver_config()};
   receiver::KillSwitch kill{receiver::Switch(config::kSwitchLow_us, config::kSwitchHigh_us, config::kKillDebounceFrames)};
   receiver::Switch script_switch{config::kSwitchLow_us, config::kSwitchHigh_us, config::kScriptDebounceFrames};
+  receiver::Switch alt_switch{config::kSwitchLow_us, config::kSwitchHigh_us, config::kAltHoldDebounceFrames};
   receiver::KillSwitchOutput ch6 = {false, false, false};
   stick_mapping::StickMapping sticks;
   quad::Setpoints pilot = {0, 0, 0, 0};
@@ -117,12 +126,18 @@ void start_script() {
   }
 }
 
+// The throttle as the safety logic sees it: in altitude hold the landing detector's, not the stick's.
+float safety_throttle() {
+  return altitude::throttle_for_safety(g.pilot.collective, g.alt_hold.active(), g.land.landed(), g.hover.hover());
+}
+
 uint32_t observed_conditions() {
   const quad::AttitudeState& a = g.estimator.state();
   const safety::Observations o = {
-      g.receiver.link_ok(), g.ch6.channel_ok, g.ch6.kill, g.arm_request, g.pilot.collective,
+      g.receiver.link_ok(), g.ch6.channel_ok, g.ch6.kill, g.arm_request, safety_throttle(),
       g.estimating, a.roll_rad, a.pitch_rad, g.imu.healthy(), g.bias_known, g.now_ms,
-      g.loop_healthy, g.esc_ok, g.battery.ok_to_arm(), g.battery.critical()};
+      g.loop_healthy, g.esc_ok, g.battery.ok_to_arm(), g.battery.critical(), g.vertical.valid(),
+      g.land.landed()};
   return safety::conditions(o, g.limits);
 }
 
@@ -225,9 +240,21 @@ void sensors_task() {
     const float dt_s = attitude::sample_dt_s(g.sample.t_us, g.last_sample_us);
     g.last_sample_us = g.sample.t_us;
     g.estimator.update(g.sample, g.imu.fresh(), dt_s);
+    // The earth-frame vertical acceleration from the filter's kept sines and cosines (no trig here).
+    const attitude::ComplementaryFilter& f = g.estimator.filter();
+    const float a_up = (g.imu.healthy() & quad::kSensorAccel)
+                           ? altitude::up_acceleration_m_s2(g.sample.accel_m_s2, f.sin_roll(), f.cos_roll(),
+                                                            f.sin_pitch(), f.cos_pitch())
+                           : NAN;
+    g.vertical.predict(a_up, dt_s);
   }
+  g.vertical.set_on_ground(!g.supervisor.armed());
+  g.vertical.set_rotors_turning(g.supervisor.armed());
   quad::BaroSample baro;
-  if (g.imu.get_baro(baro)) g.estimator.update_baro(baro);
+  if (g.imu.get_baro(baro)) {
+    g.estimator.update_baro(baro);
+    if (g.estimator.baro_altitude().referenced()) g.vertical.correct(g.estimator.baro_altitude().altitude_m());
+  }
 }
 
 void radio_task() {
@@ -243,11 +270,13 @@ void radio_task() {
   const receiver::Switch::Event e =
       g.script_switch.update(rx.pulse_us[receiver::kScript], rx.fresh & script_bit, alive & script_bit);
   if (e != receiver::Switch::Event::kNone) g.script_event = e;
+  const uint8_t hold_bit = 1u << receiver::kAltHold;
+  g.alt_switch.update(rx.pulse_us[receiver::kAltHold], rx.fresh & hold_bit, alive & hold_bit);
 }
 
 void control_task() {
   const bool was_armed = g.supervisor.armed();
-  g.supervisor.update(observed_conditions(), g.pilot.collective, config::kLoopDt_ms);
+  g.supervisor.update(observed_conditions(), safety_throttle(), config::kLoopDt_ms);
   g.arm_request = false;
   const bool armed = g.supervisor.armed();
   if (armed && !was_armed) g.law.reset();  // bumpless start from the current state
@@ -263,7 +292,15 @@ void control_task() {
   }
   g.script_event = receiver::Switch::Event::kNone;
 
-  quad::Setpoints sp = g.supervisor.apply(g.pilot);
+  // Height: the estimate into the state the law sees; altitude hold (channel 7) on the pilot's
+  // setpoints; the failsafe's stages on the estimate while it is valid.
+  quad::AttitudeState state = g.estimator.state();
+  state.altitude_m = g.vertical.height_m();
+  state.climb_rate_m_s = g.vertical.climb_rate_m_s();
+  const bool height_valid = g.vertical.valid();
+  g.alt_hold.update(g.alt_switch.on(), height_valid, g.supervisor.state() == safety::State::kArmed,
+                    state.altitude_m, state.climb_rate_m_s, config::kLoopDt_s, g.pilot.collective);
+  quad::Setpoints sp = g.supervisor.apply(g.alt_hold.apply(g.pilot, g.hover.hover()), height_valid, g.hover.hover());
   if (g.mission_active && g.nav_out.steering) nav::apply(g.nav_out, sp);
   if (g.sweep.active()) g.sweep.update(config::kLoopDt_s);
   if (g.doublet.active()) g.doublet.update(config::kLoopDt_s);
@@ -271,7 +308,11 @@ void control_task() {
   g.doublet.add_to(sp);
 
   g.law.set_armed(armed);
-  quad::VirtualCommands u = g.law.update(g.estimator.state(), sp, config::kLoopDt_s);
+  quad::VirtualCommands u = g.law.update(state, sp, config::kLoopDt_s);
+  g.land.update(sp.vertical_mode, state.climb_rate_m_s, u.collective, g.hover.hover(), config::kLoopDt_ms);
+  const attitude::ComplementaryFilter& f = g.estimator.filter();
+  g.hover.update(u.collective, altitude::airborne(armed, height_valid, g.land.landed()), state.climb_rate_m_s,
+                 f.cos_roll() * f.cos_pitch(), config::kLoopDt_s);
   g.sweep.add_to(u);
   g.doublet.add_to(u);
   g.pulses = g.mixer.mix(u, armed);
@@ -371,6 +412,12 @@ Status status() {
   s.position_valid = g.position_valid;
   s.north_m = g.kalman.north_m();
   s.east_m = g.kalman.east_m();
+  s.height_m = g.vertical.height_m();
+  s.climb_rate_m_s = g.vertical.climb_rate_m_s();
+  s.height_valid = g.vertical.valid();
+  s.alt_hold = g.alt_hold.active();
+  s.landed = g.land.landed();
+  s.hover_collective = g.hover.hover();
   return s;
 }
 

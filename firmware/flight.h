@@ -6,6 +6,8 @@
 //            (channel 6 is read from its own pulses whatever the sticks do)
 //   control: arming/failsafe supervisor -> setpoints (pilot, failsafe, navigator, script)
 //            -> control law (control::ActiveLaw) -> script on U -> mixer -> ESC pulses
+//   (height: sensors feeds the vertical estimator; control runs altitude hold (channel 7), the
+//   failsafe's climb-rate stages, the landing detector and the hover learning; libs/altitude)
 //   gps:     USART2 bytes -> NMEA parser -> Kalman position update
 // and at 10 Hz the navigator (Kalman predict with earth-frame acceleration, mission steering) and
 // the battery monitor (ADC0). Every iteration ends with the reset record refreshed.
@@ -70,6 +72,12 @@ struct Status {
   uint16_t gps_failed_checksums;
   bool position_valid;
   float north_m, east_m;
+  float height_m;              // vertical estimate (libs/altitude), above the take-off point
+  float climb_rate_m_s;
+  bool height_valid;           // barometer heard within the coast time
+  bool alt_hold;               // altitude hold (channel 7) flying
+  bool landed;                 // the landing detector
+  float hover_collective;      // learnt in flight
 };
 Status status();
 

@@ -61,6 +61,14 @@ void append_row(uint32_t t_us, const flight::Status& s, const flight::Telemetry&
   r.esc2_us = s.pulses.pulse_us[1];
   r.esc3_us = s.pulses.pulse_us[2];
   r.esc4_us = s.pulses.pulse_us[3];
+  r.height_m = fmt::to_i16(s.height_m, fmt::row_per_unit::height_m);
+  r.climb_m_s = fmt::to_i16(s.climb_rate_m_s, fmt::row_per_unit::climb_m_s);
+  r.height_sp_m = fmt::to_i16(tm.setpoints.altitude_m, fmt::row_per_unit::height_sp_m);
+  r.climb_sp_m_s = fmt::to_i16(tm.setpoints.climb_rate_m_s, fmt::row_per_unit::climb_sp_m_s);
+  r.hover_u1 = fmt::to_i16(s.hover_collective, fmt::row_per_unit::hover_u1);
+  r.vflags = (uint8_t)((s.height_valid ? fmt::kVflagHeightValid : 0) | (s.alt_hold ? fmt::kVflagAltHold : 0) |
+                       (s.landed ? fmt::kVflagLanded : 0) |
+                       ((uint8_t)tm.setpoints.vertical_mode << fmt::kVflagModeShift));
   g_log.append(&r, sizeof r);
 }
 

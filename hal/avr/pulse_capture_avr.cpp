@@ -13,7 +13,7 @@ hal::detail::PulseDecoder g_decoder;
 // Timestamp first (the edge is as old as the ISR latency already), then store.
 ISR(PCINT2_vect) {
   uint32_t now = hal::detail::now_ticks_irqs_off();
-  g_decoder.on_edge((uint8_t)(PINK & 0x3F), now);
+  g_decoder.on_edge((uint8_t)(PINK & hal::pulse_capture::kChannelMask), now);
 }
 
 namespace hal {
@@ -21,10 +21,10 @@ namespace pulse_capture {
 
 void init() {
   ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
-    DDRK &= (uint8_t)~0x3F;
-    PORTK |= 0x3F;
-    g_decoder.reset((uint8_t)(PINK & 0x3F));
-    PCMSK2 = 0x3F;
+    DDRK &= (uint8_t)~hal::pulse_capture::kChannelMask;
+    PORTK |= hal::pulse_capture::kChannelMask;
+    g_decoder.reset((uint8_t)(PINK & hal::pulse_capture::kChannelMask));
+    PCMSK2 = hal::pulse_capture::kChannelMask;
     PCIFR = (1 << PCIF2);
     PCICR |= (1 << PCIE2);
   }

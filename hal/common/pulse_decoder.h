@@ -15,10 +15,10 @@ class PulseDecoder {
     levels_ = levels;
   }
 
-  // levels: the six pin levels now (bit n = PKn); now: 0.5 us ticks. Runs in the ISR, so only
+  // levels: the seven pin levels now (bit n = PKn); now: 0.5 us ticks. Runs in the ISR, so only
   // the pins that changed are visited and nothing is judged here.
   void on_edge(uint8_t levels, uint32_t now) {
-    uint8_t changed = (uint8_t)((levels ^ levels_) & 0x3F);
+    uint8_t changed = (uint8_t)((levels ^ levels_) & pulse_capture::kChannelMask);
     levels_ = levels;
     for (uint8_t ch = 0; changed; ++ch, changed >>= 1, levels >>= 1) {
       if (!(changed & 1)) continue;

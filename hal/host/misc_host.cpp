@@ -96,7 +96,7 @@ void spi_attach(SpiDevice* device) {
 uint32_t spi_bytes() { return g_spi_bytes; }
 void pulse_capture_set_levels(uint8_t levels) {
   g_port_in[(uint8_t)gpio::Port::K] = levels;
-  g_decoder.on_edge((uint8_t)(levels & 0x3F), clock::now_ticks());
+  g_decoder.on_edge((uint8_t)(levels & pulse_capture::kChannelMask), clock::now_ticks());
 }
 uint8_t gpio_port_output(uint8_t port_index) { return port_index < kPorts ? g_port_out[port_index] : 0; }
 uint8_t gpio_port_direction(uint8_t port_index) { return port_index < kPorts ? g_port_ddr[port_index] : 0; }
@@ -119,7 +119,7 @@ void reset_esc() {
   g_esc_frame_hz = 0;
   for (uint16_t& p : g_esc_pulse) p = 0;
 }
-void reset_pulse_capture() { g_decoder.reset(0x3F); }
+void reset_pulse_capture() { g_decoder.reset(pulse_capture::kChannelMask); }
 void reset_gpio() {
   memset(g_port_out, 0, sizeof g_port_out);
   memset(g_port_ddr, 0, sizeof g_port_ddr);
@@ -188,7 +188,7 @@ uint16_t frame_hz() { return g_esc_frame_hz; }
 
 // ---- pulse capture -------------------------------------------------------------------------
 namespace pulse_capture {
-void init() { g_decoder.reset(0x3F); }
+void init() { g_decoder.reset(pulse_capture::kChannelMask); }
 void read(Snapshot& out) { out = g_decoder.snapshot(); }
 }  // namespace pulse_capture
 

@@ -24,7 +24,7 @@ void VerticalEstimator::configure(const EstimatorConfig& config) {
 }
 
 void VerticalEstimator::reset() {
-  h_ = v_ = c_ = offset_ = last_accel_ = 0.0f;
+  h_ = v_ = c_ = offset_ = 0.0f;
   since_baro_s_ = 0.0f;
   baro_seen_ = false;
 }
@@ -127,8 +127,9 @@ void HoverLearner::update(float collective, bool flying, float climb_rate_m_s, f
 
 // ---- landing detector ----------------------------------------------------------------------------
 
-bool LandDetector::update(bool active, float climb_rate_m_s, float collective, float hover_collective,
+bool LandDetector::update(quad::VerticalMode mode, float climb_rate_m_s, float collective, float hover_collective,
                           uint16_t dt_ms) {
+  const bool active = mode != quad::VerticalMode::kCollective;
   const bool still = fabsf(climb_rate_m_s) < config_.max_climb_rate_m_s;
   const bool pushing_down = collective < config_.collective_fraction * hover_collective;
   if (active && still && pushing_down) {

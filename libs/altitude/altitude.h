@@ -69,7 +69,6 @@ class VerticalEstimator {
   float k1_ = 0, k2_ = 0, k3_ = 0;   // 3/tau, 3/tau^2, 1/tau^3
   float h_ = 0, v_ = 0, c_ = 0;      // height, climb rate, acceleration correction (= -bias)
   float offset_ = 0;
-  float last_accel_ = 0;             // bias-corrected, for the on-ground bias measurement
   float since_baro_s_ = 0;
   bool baro_seen_ = false;
   bool on_ground_ = false;
@@ -123,7 +122,7 @@ struct HoverConfig {
 class HoverLearner {
  public:
   explicit HoverLearner(const HoverConfig& config = HoverConfig()) : config_(config), hover_(config.initial) {}
-  // collective: what the law commanded; flying: armed, in the air, estimate valid.
+  // collective: what the law commanded; flying: airborne() below. body_z_up: cos roll cos pitch.
   void update(float collective, bool flying, float climb_rate_m_s, float body_z_up, float dt_s);
   float hover() const { return hover_; }
 
@@ -147,14 +146,20 @@ class LandDetector {
  public:
   explicit LandDetector(const LandConfig& config = LandConfig()) : config_(config) {}
   void reset() { ms_ = 0; }
-  // active: a vertical mode flies (alt-hold or the controlled descent); returns landed().
-  bool update(bool active, float climb_rate_m_s, float collective, float hover_collective, uint16_t dt_ms);
+  // mode: what the law was given (only a vertical mode, alt-hold or the controlled descent, can
+  // detect a landing); collective: what it commanded. Returns landed().
+  bool update(quad::VerticalMode mode, float climb_rate_m_s, float collective, float hover_collective,
+              uint16_t dt_ms);
   bool landed() const { return ms_ >= config_.trigger_ms; }
 
  private:
   LandConfig config_;
   uint16_t ms_ = 0;
 };
+
+// In the air as far as the height logic knows (hover learning): armed, the estimate valid, and
+// not landed.
+inline bool airborne(bool armed, bool height_valid, bool landed) { return armed && height_valid && !landed; }
 
 // What the safety logic should see as the pilot's throttle: in altitude hold the stick commands a
 // climb rate, so "throttle low" (on the ground, auto-disarm, disarm-at-once on link loss) is the

@@ -30,7 +30,7 @@ constexpr uint8_t kVersion = 1;
 constexpr uint8_t kBlockSchema = 1u << 0;
 constexpr uint16_t kHeaderBytes = 20;
 constexpr uint16_t kCrcOffset = 510;
-constexpr uint16_t kPayloadBytes = kCrcOffset - kHeaderBytes;  // 490: 7 rows of 70 bytes
+constexpr uint16_t kPayloadBytes = kCrcOffset - kHeaderBytes;  // 490: 6 rows of 81 bytes
 
 // Record type bytes.
 constexpr uint8_t kRecordRow = 0x01;     // every control iteration
@@ -102,7 +102,18 @@ struct QUAD_LOG_PACKED ColRecord {
   X(esc1_us, uint16_t, 'H', 1.0f, "us")                   \
   X(esc2_us, uint16_t, 'H', 1.0f, "us")                   \
   X(esc3_us, uint16_t, 'H', 1.0f, "us")                   \
-  X(esc4_us, uint16_t, 'H', 1.0f, "us")
+  X(esc4_us, uint16_t, 'H', 1.0f, "us")                   \
+  X(height_m, int16_t, 'h', 1e-2f, "m")                   \
+  X(climb_m_s, int16_t, 'h', 1e-3f, "m/s")                \
+  X(height_sp_m, int16_t, 'h', 1e-2f, "m")                \
+  X(climb_sp_m_s, int16_t, 'h', 1e-3f, "m/s")             \
+  X(hover_u1, int16_t, 'h', 1e-4f, "")                    \
+  X(vflags, uint8_t, 'B', 1.0f, "bits")
+
+// ROW vflags: bit 0 height estimate valid, 1 altitude hold flying, 2 landed (landing detector),
+// bits 4-5 the setpoints' quad::VerticalMode (0 collective, 1 altitude, 2 climb rate).
+constexpr uint8_t kVflagHeightValid = 1u << 0, kVflagAltHold = 1u << 1, kVflagLanded = 1u << 2;
+constexpr uint8_t kVflagModeShift = 4;
 
 #define QUAD_LOG_GPS_COLUMNS(X)                 \
   X(t_s, uint32_t, 'I', 1e-6f, "s")             \
@@ -153,7 +164,7 @@ namespace row_per_unit {
 QUAD_LOG_ROW_COLUMNS(QUAD_LOG_PER_UNIT)
 }
 #undef QUAD_LOG_PER_UNIT
-static_assert(sizeof(Row) == 70, "7 rows fill a block's payload");
+static_assert(sizeof(Row) == 81, "6 rows fill a block's payload (486 of 490 bytes)");
 static_assert(sizeof(ColRecord) == 30, "schema record size is part of the format");
 static_assert(sizeof(FmtRecord) == 12, "schema record size is part of the format");
 

@@ -21,7 +21,7 @@
 
 namespace receiver {
 
-enum Channel : uint8_t { kThrottle = 0, kRoll = 1, kPitch = 2, kYaw = 3, kScript = 4, kKill = 5 };
+enum Channel : uint8_t { kThrottle = 0, kRoll = 1, kPitch = 2, kYaw = 3, kScript = 4, kKill = 5, kAltHold = 6 };
 
 struct Config {
   uint16_t min_valid_us = 900;
@@ -32,7 +32,7 @@ struct Config {
   uint8_t throttle_failsafe_frames = 3;
   // Value a channel takes once held longer than hold_ms; 0 keeps the last good value (the
   // safety supervisor acts on link loss, so switches need not jump).
-  uint16_t failsafe_us[quad::kReceiverChannels] = {1000, 1500, 1500, 1500, 0, 0};
+  uint16_t failsafe_us[quad::kReceiverChannels] = {1000, 1500, 1500, 1500, 0, 0, 0};
 };
 
 enum class Link : uint8_t { kNeverSeen, kOk, kLost };

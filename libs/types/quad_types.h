@@ -83,7 +83,7 @@ struct VirtualCommands {
 };
 
 constexpr uint8_t kMotorCount = 4;
-constexpr uint8_t kReceiverChannels = 6;
+constexpr uint8_t kReceiverChannels = 7;
 
 // ESC pulse widths in microseconds, motor 1..4 of the paper (front right CW, rear right CCW,
 // rear left CW, front left CCW) at index 0..3.
@@ -91,7 +91,8 @@ struct MotorPulses {
   uint16_t pulse_us[kMotorCount];
 };
 
-// Receiver channels 1..6 at index 0..5: throttle, roll, pitch, yaw, script trigger, kill.
+// Receiver channels 1..7 at index 0..6: throttle, roll, pitch, yaw, script trigger, kill,
+// altitude hold (a seventh channel; silent on a six-channel receiver).
 struct ReceiverPulses {
   uint16_t pulse_us[kReceiverChannels];
   uint8_t fresh;        // bit n: channel n had a new pulse since the last read

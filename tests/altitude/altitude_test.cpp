@@ -267,11 +267,18 @@ TEST(HoverLearner, LearnsTheSteadyCollectiveOnly) {
 
 TEST(LandDetector, NeedsStillAndPushingDownForTheTriggerTime) {
   altitude::LandDetector land;
-  for (int i = 0; i < 99; ++i) EXPECT_FALSE(land.update(true, 0.05f, 0.3f, 0.5f, 10));
-  EXPECT_TRUE(land.update(true, 0.05f, 0.3f, 0.5f, 10));
-  EXPECT_FALSE(land.update(true, -0.5f, 0.3f, 0.5f, 10));  // still sinking: in the air
-  for (int i = 0; i < 200; ++i) EXPECT_FALSE(land.update(true, 0.0f, 0.5f, 0.5f, 10));  // hovering
-  for (int i = 0; i < 200; ++i) EXPECT_FALSE(land.update(false, 0.0f, 0.3f, 0.5f, 10));  // no vertical mode
+  for (int i = 0; i < 99; ++i) EXPECT_FALSE(land.update(quad::VerticalMode::kClimbRate, 0.05f, 0.3f, 0.5f, 10));
+  EXPECT_TRUE(land.update(quad::VerticalMode::kClimbRate, 0.05f, 0.3f, 0.5f, 10));
+  EXPECT_FALSE(land.update(quad::VerticalMode::kClimbRate, -0.5f, 0.3f, 0.5f, 10));  // still sinking: in the air
+  for (int i = 0; i < 200; ++i) EXPECT_FALSE(land.update(quad::VerticalMode::kClimbRate, 0.0f, 0.5f, 0.5f, 10));  // hovering
+  for (int i = 0; i < 200; ++i) EXPECT_FALSE(land.update(quad::VerticalMode::kCollective, 0.0f, 0.3f, 0.5f, 10));  // no vertical mode
+}
+
+TEST(Airborne, ArmedValidAndNotLanded) {
+  EXPECT_TRUE(altitude::airborne(true, true, false));
+  EXPECT_FALSE(altitude::airborne(false, true, false));
+  EXPECT_FALSE(altitude::airborne(true, false, false));
+  EXPECT_FALSE(altitude::airborne(true, true, true));
 }
 
 TEST(ThrottleForSafety, InHoldTheLandingDetectorSaysLow) {
