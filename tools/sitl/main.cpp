@@ -63,8 +63,8 @@ bool write_plot(const std::string& path, const sitl::Simulation& sim, const std:
     esc.series.push_back(series("motor " + std::to_string(i + 1), [i](const sitl::TraceRow& r) { return r.esc_us[i]; }));
   }
   plot::Panel rc = panel("receiver pulses (0: wire cut)", "us");
-  static const char* names[6] = {"throttle", "roll", "pitch", "yaw", "ch5 script", "ch6 kill/run"};
-  for (int i = 0; i < 6; ++i) {
+  static const char* names[7] = {"throttle", "roll", "pitch", "yaw", "ch5 script", "ch6 kill/run", "ch7 alt-hold"};
+  for (int i = 0; i < 7; ++i) {
     rc.series.push_back(series(names[i], [i](const sitl::TraceRow& r) { return r.stick_us[i]; }));
   }
   f.panels = {att, alt, esc, rc};

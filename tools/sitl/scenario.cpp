@@ -122,6 +122,7 @@ bool check_event(const std::vector<std::string>& w, std::string* why) {
   }
   if (cmd == "kill") return want(2) && one_of(w[1], {"kill", "run"});
   if (cmd == "script") return want(2) && one_of(w[1], {"on", "off"});
+  if (cmd == "althold") return want(2) && one_of(w[1], {"on", "off"});
   if (cmd == "hold") {
     if (!want(2)) return false;
     if (w[1] == "off") return true;
@@ -134,8 +135,8 @@ bool check_event(const std::vector<std::string>& w, std::string* why) {
   if (cmd == "radio") return want(2) && one_of(w[1], {"lost", "ok"});
   if (cmd == "wire") {
     if (!want(3)) return false;
-    if (!parse_number(w[1], &v) || v < 1 || v > 6 || v != std::floor(v)) {
-      *why = "wire wants a channel 1..6";
+    if (!parse_number(w[1], &v) || v < 1 || v > 7 || v != std::floor(v)) {
+      *why = "wire wants a channel 1..7";
       return false;
     }
     return one_of(w[2], {"cut", "ok"});
@@ -143,9 +144,9 @@ bool check_event(const std::vector<std::string>& w, std::string* why) {
   if (cmd == "glitch") {
     double us = 0;
     if (!want(3)) return false;
-    if (!parse_number(w[1], &v) || v < 1 || v > 6 || v != std::floor(v) || !parse_number(w[2], &us) ||
+    if (!parse_number(w[1], &v) || v < 1 || v > 7 || v != std::floor(v) || !parse_number(w[2], &us) ||
         us < 1 || us > 15000) {
-      *why = "glitch wants a channel 1..6 and a pulse in us (1..15000)";
+      *why = "glitch wants a channel 1..7 and a pulse in us (1..15000)";
       return false;
     }
     return true;

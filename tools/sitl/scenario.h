@@ -7,11 +7,13 @@
 //   battery 16.0                 pack volts at the start (4S)
 //   0.0 throttle 1024            stick (throttle roll pitch yaw) in us, or `center`
 //   4.5 kill run                 channel 6: kill (low) or run (high); run also arms
+//   5.0 althold on|off           channel 7: the altitude-hold switch
 //   5.0 hold 1.0                 the pilot flies the throttle to hold 1.0 m (`hold off` ends it)
-//   6.0 radio lost | radio ok    every receiver wire; `wire 3 cut|ok` one channel (1..6)
+//   6.0 radio lost | radio ok    every receiver wire; `wire 3 cut|ok` one channel (1..7)
 //   6.0 glitch 2 2600            the next pulse on channel 2 is 2600 us
 //   6.0 sensor gyro absent|garbage|ok   (accel gyro mag baro)
 //   6.0 gps outage|garbage|ok    6.0 sd pulled|stalled|ok    6.0 battery 10.2
+//                                (the pack also drives the motors: thrust goes with (V / 16 V)^2)
 //   6.0 stuck-loop               the Timer5 compare interrupt masked: wait_tick never returns
 //   6.0 brownout                 the supply dips: the chip resets with BORF set
 //   6.0 gust 80 0.5              a roll gust for 0.5 s: rotor thrust pushed as by 80 us more on

@@ -47,6 +47,7 @@ constexpr uint8_t kPaint = 0xC5;          // stack paint: an unlikely byte
 constexpr uint16_t kMcusr = 0x54, kTimsk5 = 0x73;
 constexpr uint8_t kTimer5CompaVector = 47;
 constexpr double kDividerRatio = 4.03;    // 10k/3.3k battery divider on A0
+constexpr double kNominalPackV = 16.0;    // the model's thrust holds at this pack voltage
 constexpr int kStickMin = 1024, kStickCenter = 1536, kStickMax = 2048;  // libs/stick_mapping
 constexpr int kSwitchLow = 1000, kSwitchHigh = 2000;
 constexpr double kRxFrameS = 0.020;       // 50 Hz receiver frames
@@ -152,9 +153,11 @@ struct Simulation::Impl {
   int resets = 0;
 
   // receiver
-  double stick[6] = {kStickMin, kStickCenter, kStickCenter, kStickCenter, kSwitchLow, kSwitchLow};
-  bool wire_cut[6] = {};
-  double glitch_us[6] = {};
+  // Channel 7 is the altitude-hold switch (PK6): a seven-channel receiver, the switch off.
+  static constexpr int kRxChannels = 7;
+  double stick[kRxChannels] = {kStickMin, kStickCenter, kStickCenter, kStickCenter, kSwitchLow, kSwitchLow, kSwitchLow};
+  bool wire_cut[kRxChannels] = {};
+  double glitch_us[kRxChannels] = {};
   struct Edge {
     uint64_t at;
     uint8_t ch;
@@ -163,7 +166,7 @@ struct Simulation::Impl {
   std::vector<Edge> edges;
   size_t edge_i = 0;
   uint64_t frame_start = 0;
-  bool pin_high[6] = {};
+  bool pin_high[kRxChannels] = {};
 
   // pilot
   bool hold = false;
@@ -264,12 +267,12 @@ struct Simulation::Impl {
     return s->to_avr(s->next_step);
   }
 
-  // ---- receiver: six pulse trains, one channel after the other within each 20 ms frame ----
+  // ---- receiver: seven pulse trains, one channel after the other within each 20 ms frame ----
   void build_frame() {
     edges.clear();
     edge_i = 0;
     double t_us = 0;
-    for (int ch = 0; ch < 6; ++ch) {
+    for (int ch = 0; ch < kRxChannels; ++ch) {
       double w = glitch_us[ch] > 0 ? glitch_us[ch] : stick[ch];
       glitch_us[ch] = 0;
       if (!wire_cut[ch] && w > 0) {
@@ -437,6 +440,13 @@ struct Simulation::Impl {
         if (p[i] > 0) p[i] += (i >= 2 ? gust_us : -gust_us);
       }
     }
+    // The pack's voltage drives the motors: rotor speed goes with volts times the ESC's duty (a KV
+    // motor), so above the ESC's minimum the pulse acts as if scaled by V / 16 V (the default
+    // pack, on which the model's thrust figures hold). A tired pack needs more collective to hover.
+    const double supply = battery_v / kNominalPackV, esc_min = quad.params().esc_min_pulse_us;
+    for (double& pi : p) {
+      if (pi > esc_min) pi = esc_min + (pi - esc_min) * supply;
+    }
     quad.set_pulses_us(p);
     quad.step(dt);
     feed_sensors();
@@ -502,12 +512,14 @@ struct Simulation::Impl {
       stick[5] = w[1] == "run" ? kSwitchHigh : kSwitchLow;
     } else if (c == "script") {
       stick[4] = w[1] == "on" ? kSwitchHigh : kSwitchLow;
+    } else if (c == "althold") {
+      stick[6] = w[1] == "on" ? kSwitchHigh : kSwitchLow;
     } else if (c == "hold") {
       hold = w[1] != "off";
       if (hold) hold_alt = num(1);
     } else if (c == "radio" || c == "wire") {
       const bool cut = (c == "radio" ? w[1] == "lost" : w[2] == "cut");
-      const int first = c == "radio" ? 0 : (int)num(1) - 1, last = c == "radio" ? 5 : first;
+      const int first = c == "radio" ? 0 : (int)num(1) - 1, last = c == "radio" ? kRxChannels - 1 : first;
       for (int ch = first; ch <= last; ++ch) {
         wire_cut[ch] = cut;
         if (cut && pin_high[ch]) set_rx_pin(ch, false);  // a cut wire reads low
@@ -761,7 +773,7 @@ struct Simulation::Impl {
     r.fw_roll_deg = status.fw_roll;
     r.fw_pitch_deg = status.fw_pitch;
     for (int i = 0; i < 4; ++i) r.esc_us[i] = esc_us[i];
-    for (int i = 0; i < 6; ++i) r.stick_us[i] = wire_cut[i] ? 0 : stick[i];
+    for (int i = 0; i < kRxChannels; ++i) r.stick_us[i] = wire_cut[i] ? 0 : stick[i];
     trace.push_back(r);
   }
 
@@ -832,7 +844,7 @@ struct Simulation::Impl {
     in_iteration = false;
     last_tick_at = 0;
     isr_entry.clear();
-    for (int ch = 0; ch < 6; ++ch) board->set_input_pin('K', (uint8_t)ch, pin_high[ch]);
+    for (int ch = 0; ch < kRxChannels; ++ch) board->set_input_pin('K', (uint8_t)ch, pin_high[ch]);
     set_battery(battery_v);
     const uint8_t mcusr = avr->data[kMcusr];
     char b[64];

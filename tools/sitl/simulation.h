@@ -38,7 +38,7 @@ struct Options {
 struct TraceRow {
   double t_s, roll_deg, pitch_deg, yaw_deg, alt_m, fw_roll_deg, fw_pitch_deg;
   double esc_us[4];
-  double stick_us[6];
+  double stick_us[7];  // channels 1..7
 };
 
 class Simulation {
