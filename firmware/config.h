@@ -290,5 +290,7 @@ inline logger::LogConfig log_config() {
   return c;
 }
 constexpr uint16_t kLogStatusHz = 1;
+constexpr uint16_t kLogHeightHz = 10;  // the HGT record (docs/altitude.md)
+static_assert(kLoopHz % kLogHeightHz == 0 && kLoopHz / kLogHeightHz <= 255, "HGT every whole number of iterations");
 
 }  // namespace config

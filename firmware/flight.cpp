@@ -311,8 +311,8 @@ void control_task() {
   quad::VirtualCommands u = g.law.update(state, sp, config::kLoopDt_s);
   g.land.update(sp.vertical_mode, state.climb_rate_m_s, u.collective, g.hover.hover(), config::kLoopDt_ms);
   const attitude::ComplementaryFilter& f = g.estimator.filter();
-  g.hover.update(u.collective, altitude::airborne(armed, height_valid, g.land.landed()), state.climb_rate_m_s,
-                 f.cos_roll() * f.cos_pitch(), config::kLoopDt_s);
+  g.hover.update(u.collective, altitude::airborne(armed, height_valid, g.land.landed()), state.altitude_m,
+                 state.climb_rate_m_s, f.cos_roll() * f.cos_pitch(), config::kLoopDt_s);
   g.sweep.add_to(u);
   g.doublet.add_to(u);
   g.pulses = g.mixer.mix(u, armed);

@@ -17,6 +17,7 @@ logger::FlightLog g_log(g_ring, config::kLogRingBlocks);
 logger::EventTracker g_events;
 uint32_t g_last_fix_tod_ms = 0xFFFFFFFFUL;
 uint16_t g_status_countdown = 0;
+uint8_t g_height_countdown = 0;
 uint16_t g_stack_unused = 0xFFFF;
 
 uint32_t now_us() { return hal::clock::now_us(); }
@@ -61,15 +62,23 @@ void append_row(uint32_t t_us, const flight::Status& s, const flight::Telemetry&
   r.esc2_us = s.pulses.pulse_us[1];
   r.esc3_us = s.pulses.pulse_us[2];
   r.esc4_us = s.pulses.pulse_us[3];
-  r.height_m = fmt::to_i16(s.height_m, fmt::row_per_unit::height_m);
-  r.climb_m_s = fmt::to_i16(s.climb_rate_m_s, fmt::row_per_unit::climb_m_s);
-  r.height_sp_m = fmt::to_i16(tm.setpoints.altitude_m, fmt::row_per_unit::height_sp_m);
-  r.climb_sp_m_s = fmt::to_i16(tm.setpoints.climb_rate_m_s, fmt::row_per_unit::climb_sp_m_s);
-  r.hover_u1 = fmt::to_i16(s.hover_collective, fmt::row_per_unit::hover_u1);
-  r.vflags = (uint8_t)((s.height_valid ? fmt::kVflagHeightValid : 0) | (s.alt_hold ? fmt::kVflagAltHold : 0) |
+  g_log.append(&r, sizeof r);
+}
+
+void append_height(uint32_t t_us, const flight::Status& s, const flight::Telemetry& tm) {
+  fmt::Height h;
+  h.type = fmt::kRecordHeight;
+  h.t_s = t_us;
+  h.height_m = fmt::to_i16(s.height_m, fmt::height_per_unit::height_m);
+  h.climb_m_s = fmt::to_i16(s.climb_rate_m_s, fmt::height_per_unit::climb_m_s);
+  h.height_sp_m = fmt::to_i16(tm.setpoints.altitude_m, fmt::height_per_unit::height_sp_m);
+  h.climb_sp_m_s = fmt::to_i16(tm.setpoints.climb_rate_m_s, fmt::height_per_unit::climb_sp_m_s);
+  h.hover_u1 = fmt::to_i16(s.hover_collective, fmt::height_per_unit::hover_u1);
+  h.u1 = fmt::to_i16(tm.commands.collective, fmt::height_per_unit::u1);
+  h.vflags = (uint8_t)((s.height_valid ? fmt::kVflagHeightValid : 0) | (s.alt_hold ? fmt::kVflagAltHold : 0) |
                        (s.landed ? fmt::kVflagLanded : 0) |
                        ((uint8_t)tm.setpoints.vertical_mode << fmt::kVflagModeShift));
-  g_log.append(&r, sizeof r);
+  g_log.append(&h, sizeof h);
 }
 
 void append_gps(uint32_t t_us, const flight::Telemetry& tm) {
@@ -134,6 +143,7 @@ void init() {
   g_log.append(&boot, sizeof boot);
   g_last_fix_tod_ms = 0xFFFFFFFFUL;
   g_status_countdown = 0;
+  g_height_countdown = 0;
   g_events = logger::EventTracker();
 }
 
@@ -158,6 +168,11 @@ void run() {
     g_last_fix_tod_ms = tm.gps_fix_time_of_day_ms;
     append_gps(t_us, tm);
   }
+  if (g_height_countdown == 0) {
+    g_height_countdown = config::kLoopHz / config::kLogHeightHz;
+    append_height(t_us, s, tm);
+  }
+  --g_height_countdown;
   if (g_status_countdown == 0) {
     g_status_countdown = config::kLoopHz / config::kLogStatusHz;
     append_status(t_us);

@@ -5,5 +5,5 @@ add_executable(quadfc-bench bench_main.cpp bench.cpp cases_core.cpp cases_estima
 set_target_properties(quadfc-bench PROPERTIES SUFFIX .elf)
 target_include_directories(quadfc-bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(quadfc-bench PRIVATE ${QUAD_TARGET_WARNINGS})
-target_link_libraries(quadfc-bench PRIVATE hal textfmt scheduler chirp receiver safety battery imu filters attitude
+target_link_libraries(quadfc-bench PRIVATE hal textfmt scheduler chirp receiver safety battery imu filters attitude altitude
   control_all_laws mixer stick_mapping pid gps nav logger)

@@ -109,6 +109,16 @@ void bench_control_cases() {
   every_law_case<QUAD_CONTROL_LAW_TYPES>();
   CONTROL_CASE("control.cascade_pid_update_new_dt",
                bench::keep(g_cascade_rescaled.update(state_at(i), setpoints_at(i), (bench_i & 1) ? 0.012f : 0.01f)));
+  // Altitude hold: the same law with the vertical loops of vertical_loop.h (height P -> climb-rate PI).
+  CONTROL_CASE("control.cascade_pid_update_altitude", {
+    quad::AttitudeState s = state_at(i);
+    s.altitude_m = 3.0f + g_in[i][6];
+    s.climb_rate_m_s = g_in[i][7];
+    quad::Setpoints sp = setpoints_at(i);
+    sp.vertical_mode = quad::VerticalMode::kAltitude;
+    sp.altitude_m = 3.0f;
+    bench::keep(g_cascade.update(s, sp, 0.01f));
+  });
   CONTROL_CASE("control.state_feedback_dense_k",
                bench::keep(g_sf_dense.update(state_at(i), setpoints_at(i), 0.01f)));
   CONTROL_CASE("mixer.mix_in_range", bench::keep(g_mixer.mix(g_small_u[i], true)));

@@ -1,5 +1,6 @@
-// cases_estimation.cpp - libs/imu, libs/filters and libs/attitude.
+// cases_estimation.cpp - libs/imu, libs/filters, libs/attitude and libs/altitude.
 
+#include "altitude.h"
 #include "attitude.h"
 #include "bench.h"
 #include "bmp085.h"
@@ -43,6 +44,28 @@ void bench_estimation_cases() {
   for (uint8_t i = 0; i < 20; ++i) est.update_baro(b);  // the start-point reference
   b.pressure_pa = g_in[11];                               // 25 Pa lower: about 2 m up
   BENCH_CASE("attitude.estimator_update_baro", 20, { est.update_baro(b); });
+
+  // The height path of one iteration (libs/altitude): vertical acceleration from the filter's
+  // kept trig, the estimator's prediction, a barometer correction (~1 in 3 iterations), altitude
+  // hold, hover learning and the landing detector.
+  static altitude::VerticalEstimator vz;
+  vz.correct(g_in[10] * 1e-4f);
+  BENCH_CASE("altitude.up_acceleration", 20,
+             { bench::keep(altitude::up_acceleration_m_s2(f, g_in[0], 1.0f - g_in[0], g_in[1], 1.0f - g_in[1])); });
+  BENCH_CASE("altitude.estimator_predict", 20, { vz.predict(g_in[bench_i % 6] * 0.1f, 0.01f); });
+  BENCH_CASE("altitude.estimator_correct", 20, { vz.correct(g_in[10 + (bench_i & 1)] * 1e-4f); });
+  static altitude::AltitudeHold hold;
+  BENCH_CASE("altitude.hold_update_apply", 20, {
+    hold.update(true, true, true, 3.0f + g_in[bench_i % 6], g_in[0], 0.01f, 0.5f + g_in[1]);
+    quad::Setpoints sp = {0, 0, 0, 0.5f};
+    bench::keep(hold.apply(sp, 0.55f));
+  });
+  static altitude::HoverLearner hover;
+  BENCH_CASE("altitude.hover_learn", 20, { hover.update(0.55f + g_in[bench_i % 3], true, 3.0f, g_in[0], 0.999f, 0.01f); });
+  static altitude::LandDetector land;
+  BENCH_CASE("altitude.land_detector", 20,
+             { bench::keep(land.update(quad::VerticalMode::kClimbRate, g_in[bench_i % 3], 0.4f, 0.55f, 10)); });
+  bench::report_size(PSTR("altitude "), PSTR("VerticalEstimator"), sizeof(altitude::VerticalEstimator));
 
   attitude::GyroBiasCalibrator cal;
   cal.start();

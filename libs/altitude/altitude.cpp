@@ -117,8 +117,10 @@ quad::Setpoints AltitudeHold::apply(const quad::Setpoints& pilot, float hover_co
 
 // ---- hover learning ----------------------------------------------------------------------------
 
-void HoverLearner::update(float collective, bool flying, float climb_rate_m_s, float body_z_up, float dt_s) {
-  if (!flying || !isfinite(collective) || !(fabsf(climb_rate_m_s) < config_.max_climb_rate_m_s) ||
+void HoverLearner::update(float collective, bool flying, float height_m, float climb_rate_m_s, float body_z_up,
+                          float dt_s) {
+  if (!flying || !isfinite(collective) || !(height_m >= config_.min_height_m) ||
+      !(fabsf(climb_rate_m_s) < config_.max_climb_rate_m_s) ||
       !(body_z_up > config_.min_body_z_up) || !(dt_s > 0.0f && dt_s < 1.0f)) {
     return;
   }

@@ -117,13 +117,14 @@ struct HoverConfig {
   float min = 0.2f, max = 0.8f;     // AP_MOTORS_THST_HOVER_MIN/MAX 0.125/0.6875, widened
   float max_climb_rate_m_s = 0.5f;  // learning only near a steady hover (ArduCopter: 0.6 m/s)
   float min_body_z_up = 0.985f;     // and near level (10 deg): tilt needs more collective
+  float min_height_m = 1.0f;        // and out of ground effect (not while touching down)
 };
 
 class HoverLearner {
  public:
   explicit HoverLearner(const HoverConfig& config = HoverConfig()) : config_(config), hover_(config.initial) {}
   // collective: what the law commanded; flying: airborne() below. body_z_up: cos roll cos pitch.
-  void update(float collective, bool flying, float climb_rate_m_s, float body_z_up, float dt_s);
+  void update(float collective, bool flying, float height_m, float climb_rate_m_s, float body_z_up, float dt_s);
   float hover() const { return hover_; }
 
  private:

@@ -13,6 +13,7 @@ const ColumnSpec kRowColumns[] PROGMEM = {QUAD_LOG_ROW_COLUMNS(QUAD_LOG_SPEC)};
 const ColumnSpec kGpsColumns[] PROGMEM = {QUAD_LOG_GPS_COLUMNS(QUAD_LOG_SPEC)};
 const ColumnSpec kEventColumns[] PROGMEM = {QUAD_LOG_EVENT_COLUMNS(QUAD_LOG_SPEC)};
 const ColumnSpec kStatusColumns[] PROGMEM = {QUAD_LOG_STATUS_COLUMNS(QUAD_LOG_SPEC)};
+const ColumnSpec kHeightColumns[] PROGMEM = {QUAD_LOG_HEIGHT_COLUMNS(QUAD_LOG_SPEC)};
 #undef QUAD_LOG_SPEC
 template <typename T, size_t N>
 constexpr uint8_t count(const T (&)[N]) {
@@ -25,6 +26,7 @@ const RecordSpec kRecords[] PROGMEM = {
     {kRecordGps, sizeof(Gps), "GPS", kGpsColumns, count(kGpsColumns)},
     {kRecordEvent, sizeof(Event), "EVENT", kEventColumns, count(kEventColumns)},
     {kRecordStatus, sizeof(Status), "STATUS", kStatusColumns, count(kStatusColumns)},
+    {kRecordHeight, sizeof(Height), "HGT", kHeightColumns, count(kHeightColumns)},
 };
 const uint8_t kRecordCount = sizeof(kRecords) / sizeof(kRecords[0]);
 

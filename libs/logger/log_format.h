@@ -30,13 +30,14 @@ constexpr uint8_t kVersion = 1;
 constexpr uint8_t kBlockSchema = 1u << 0;
 constexpr uint16_t kHeaderBytes = 20;
 constexpr uint16_t kCrcOffset = 510;
-constexpr uint16_t kPayloadBytes = kCrcOffset - kHeaderBytes;  // 490: 6 rows of 81 bytes
+constexpr uint16_t kPayloadBytes = kCrcOffset - kHeaderBytes;  // 490: 7 rows of 70 bytes
 
 // Record type bytes.
 constexpr uint8_t kRecordRow = 0x01;     // every control iteration
 constexpr uint8_t kRecordGps = 0x02;     // every new GPS fix
 constexpr uint8_t kRecordEvent = 0x03;   // arming, failsafes, sensor faults, reset cause, log trouble
 constexpr uint8_t kRecordStatus = 0x04;  // once a second: stack low-water, drops, card figures
+constexpr uint8_t kRecordHeight = 0x05;  // 10 Hz: the vertical estimate and setpoints (HGT)
 constexpr uint8_t kRecordFmt = 0xF0;     // schema: a record type
 constexpr uint8_t kRecordCol = 0xF1;     // schema: one column of a record type
 
@@ -102,15 +103,21 @@ struct QUAD_LOG_PACKED ColRecord {
   X(esc1_us, uint16_t, 'H', 1.0f, "us")                   \
   X(esc2_us, uint16_t, 'H', 1.0f, "us")                   \
   X(esc3_us, uint16_t, 'H', 1.0f, "us")                   \
-  X(esc4_us, uint16_t, 'H', 1.0f, "us")                   \
-  X(height_m, int16_t, 'h', 1e-2f, "m")                   \
-  X(climb_m_s, int16_t, 'h', 1e-3f, "m/s")                \
-  X(height_sp_m, int16_t, 'h', 1e-2f, "m")                \
-  X(climb_sp_m_s, int16_t, 'h', 1e-3f, "m/s")             \
-  X(hover_u1, int16_t, 'h', 1e-4f, "")                    \
+  X(esc4_us, uint16_t, 'H', 1.0f, "us")
+
+// HGT: its own 10 Hz record rather than ROW columns, so ROW stays 70 bytes (7 a block) and the
+// 4-block ring still rides out a 200 ms card stall (the height's own bandwidth is ~1 Hz).
+#define QUAD_LOG_HEIGHT_COLUMNS(X)                \
+  X(t_s, uint32_t, 'I', 1e-6f, "s")               \
+  X(height_m, int16_t, 'h', 1e-2f, "m")           \
+  X(climb_m_s, int16_t, 'h', 1e-3f, "m/s")        \
+  X(height_sp_m, int16_t, 'h', 1e-2f, "m")        \
+  X(climb_sp_m_s, int16_t, 'h', 1e-3f, "m/s")     \
+  X(hover_u1, int16_t, 'h', 1e-4f, "")            \
+  X(u1, int16_t, 'h', 1e-4f, "")                  \
   X(vflags, uint8_t, 'B', 1.0f, "bits")
 
-// ROW vflags: bit 0 height estimate valid, 1 altitude hold flying, 2 landed (landing detector),
+// HGT vflags: bit 0 height estimate valid, 1 altitude hold flying, 2 landed (landing detector),
 // bits 4-5 the setpoints' quad::VerticalMode (0 collective, 1 altitude, 2 climb rate).
 constexpr uint8_t kVflagHeightValid = 1u << 0, kVflagAltHold = 1u << 1, kVflagLanded = 1u << 2;
 constexpr uint8_t kVflagModeShift = 4;
@@ -157,14 +164,21 @@ struct QUAD_LOG_PACKED Status {
   uint8_t type;  // kRecordStatus
   QUAD_LOG_STATUS_COLUMNS(QUAD_LOG_FIELD)
 };
+struct QUAD_LOG_PACKED Height {
+  uint8_t type;  // kRecordHeight
+  QUAD_LOG_HEIGHT_COLUMNS(QUAD_LOG_FIELD)
+};
 #undef QUAD_LOG_FIELD
 // Stored units per column unit (1 / scale), for the writer: a multiplication, not a division.
 #define QUAD_LOG_PER_UNIT(name, ctype, storage, scale, unit) constexpr float name = 1.0f / (scale);
 namespace row_per_unit {
 QUAD_LOG_ROW_COLUMNS(QUAD_LOG_PER_UNIT)
 }
+namespace height_per_unit {
+QUAD_LOG_HEIGHT_COLUMNS(QUAD_LOG_PER_UNIT)
+}
 #undef QUAD_LOG_PER_UNIT
-static_assert(sizeof(Row) == 81, "6 rows fill a block's payload (486 of 490 bytes)");
+static_assert(sizeof(Row) == 70, "7 rows fill a block's payload");
 static_assert(sizeof(ColRecord) == 30, "schema record size is part of the format");
 static_assert(sizeof(FmtRecord) == 12, "schema record size is part of the format");
 

@@ -254,14 +254,15 @@ TEST(AltitudeHold, EngagesInTheAirHoldsAndSlewsTheClimbRate) {
 TEST(HoverLearner, LearnsTheSteadyCollectiveOnly) {
   altitude::HoverLearner learn;
   EXPECT_EQ(learn.hover(), 0.5f);
-  for (int i = 0; i < 3000; ++i) learn.update(0.62f, true, 0.1f, 1.0f, kDt);
+  for (int i = 0; i < 3000; ++i) learn.update(0.62f, true, 3.0f, 0.1f, 1.0f, kDt);
   EXPECT_NEAR(learn.hover(), 0.62f, 0.01f);  // 30 s = 6 time constants
   const float h = learn.hover();
-  for (int i = 0; i < 500; ++i) learn.update(0.9f, true, 2.0f, 1.0f, kDt);   // climbing
-  for (int i = 0; i < 500; ++i) learn.update(0.9f, true, 0.0f, 0.9f, kDt);   // tilted
-  for (int i = 0; i < 500; ++i) learn.update(0.1f, false, 0.0f, 1.0f, kDt);  // not flying
+  for (int i = 0; i < 500; ++i) learn.update(0.9f, true, 3.0f, 2.0f, 1.0f, kDt);   // climbing
+  for (int i = 0; i < 500; ++i) learn.update(0.9f, true, 3.0f, 0.0f, 0.9f, kDt);   // tilted
+  for (int i = 0; i < 500; ++i) learn.update(0.3f, true, 0.2f, 0.0f, 1.0f, kDt);   // touching down
+  for (int i = 0; i < 500; ++i) learn.update(0.1f, false, 3.0f, 0.0f, 1.0f, kDt);  // not flying
   EXPECT_EQ(learn.hover(), h);
-  for (int i = 0; i < 50000; ++i) learn.update(1.0f, true, 0.0f, 1.0f, kDt);
+  for (int i = 0; i < 50000; ++i) learn.update(1.0f, true, 3.0f, 0.0f, 1.0f, kDt);
   EXPECT_EQ(learn.hover(), 0.8f);  // bounded
 }
 

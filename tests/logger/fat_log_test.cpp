@@ -33,6 +33,7 @@ struct Flight {
   long iteration = 0;
   uint64_t next_tick_us = 0;
   uint32_t max_step_bytes = 0;
+  long height_every = 0;  // > 0: an HGT record every this many iterations, as the firmware writes
 
   explicit Flight(const Image& img, bool attach = true, uint8_t ring_blocks = 4,
                   const devices::SdCard::Config& card = devices::SdCard::Config())
@@ -66,6 +67,13 @@ struct Flight {
       next_tick_us += 10000;
       Row r = row_for(iteration, (uint32_t)now_us());
       if (log.append(&r, sizeof r)) kept.push_back(r);
+      if (height_every > 0 && iteration % height_every == 0) {
+        logger::format::Height h = {};
+        h.type = logger::format::kRecordHeight;
+        h.t_s = r.t_s;
+        h.height_m = (int16_t)iteration;
+        log.append(&h, sizeof h);
+      }
       uint32_t b0 = hal::fake::spi_bytes();
       log.step(hal::clock::now_us());
       max_step_bytes = std::max(max_step_bytes, hal::fake::spi_bytes() - b0);
@@ -369,12 +377,13 @@ TEST(FlightLog, Fat32WithMirroringOffWritesOnlyTheActiveFat) {
 }
 
 // A card write stall of stall_ms at iteration 100; returns rows lost.
-uint32_t stall_case(const std::string& name, uint32_t stall_ms) {
+uint32_t stall_case(const std::string& name, uint32_t stall_ms, long height_every = 0) {
   Image img = test_support::make_image(name, 32, 64, 1);
   std::vector<Row> kept;
   uint32_t lost;
   {
     Flight f(img);
+    f.height_every = height_every;
     if (f.open() != LogState::kLogging) return 0xFFFFFFFF;
     f.fly(100);
     f.model->stall_next_writes(stall_ms * 1000);
@@ -397,6 +406,13 @@ uint32_t stall_case(const std::string& name, uint32_t stall_ms) {
 TEST(FlightLog, A200msCardStallLosesNoRow) {
   uint32_t lost = stall_case("stall200", 200);
   std::cout << "rows lost in a 200 ms stall at 100 Hz: " << lost << "\n";
+  EXPECT_EQ(lost, 0u);
+}
+
+TEST(FlightLog, A200msCardStallLosesNoRowWithTheHeightRecordsToo) {
+  // The firmware's mix: a ROW every iteration, an HGT every tenth (config::kLogHeightHz).
+  uint32_t lost = stall_case("stall200h", 200, 10);
+  std::cout << "rows lost in a 200 ms stall with HGT at 10 Hz: " << lost << "\n";
   EXPECT_EQ(lost, 0u);
 }
 
