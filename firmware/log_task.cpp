@@ -18,6 +18,7 @@ logger::EventTracker g_events;
 uint32_t g_last_fix_tod_ms = 0xFFFFFFFFUL;
 uint16_t g_status_countdown = 0;
 uint8_t g_height_countdown = 0;
+bool g_height_due = false;  // an HGT record waits for the card to catch up (append_optional)
 uint16_t g_stack_unused = 0xFFFF;
 
 uint32_t now_us() { return hal::clock::now_us(); }
@@ -65,7 +66,7 @@ void append_row(uint32_t t_us, const flight::Status& s, const flight::Telemetry&
   g_log.append(&r, sizeof r);
 }
 
-void append_height(uint32_t t_us, const flight::Status& s, const flight::Telemetry& tm) {
+bool append_height(uint32_t t_us, const flight::Status& s, const flight::Telemetry& tm) {
   fmt::Height h;
   h.type = fmt::kRecordHeight;
   h.t_s = t_us;
@@ -78,7 +79,7 @@ void append_height(uint32_t t_us, const flight::Status& s, const flight::Telemet
   h.vflags = (uint8_t)((s.height_valid ? fmt::kVflagHeightValid : 0) | (s.alt_hold ? fmt::kVflagAltHold : 0) |
                        (s.landed ? fmt::kVflagLanded : 0) |
                        ((uint8_t)tm.setpoints.vertical_mode << fmt::kVflagModeShift));
-  g_log.append(&h, sizeof h);
+  return g_log.append_optional(&h, sizeof h);
 }
 
 void append_gps(uint32_t t_us, const flight::Telemetry& tm) {
@@ -144,6 +145,7 @@ void init() {
   g_last_fix_tod_ms = 0xFFFFFFFFUL;
   g_status_countdown = 0;
   g_height_countdown = 0;
+  g_height_due = false;
   g_events = logger::EventTracker();
 }
 
@@ -170,9 +172,10 @@ void run() {
   }
   if (g_height_countdown == 0) {
     g_height_countdown = config::kLoopHz / config::kLogHeightHz;
-    append_height(t_us, s, tm);
+    g_height_due = true;
   }
   --g_height_countdown;
+  if (g_height_due && append_height(t_us, s, tm)) g_height_due = false;
   if (g_status_countdown == 0) {
     g_status_countdown = config::kLoopHz / config::kLogStatusHz;
     append_status(t_us);

@@ -129,6 +129,14 @@ bool FlightLog::append(const void* record, uint8_t length) {
   return true;
 }
 
+bool FlightLog::append_optional(const void* record, uint8_t length) {
+  if (state_ == LogState::kLogging && queued_ > 0) {
+    ++counters_.optional_skipped;
+    return false;
+  }
+  return append(record, length);
+}
+
 void FlightLog::close() {
   if (state_ != LogState::kLogging) return;
   if (used_ && queued_ < ring_blocks_ && next_sequence_ < file_.block_count) seal();

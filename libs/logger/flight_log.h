@@ -48,6 +48,7 @@ const char* log_state_name(LogState s);
 struct LogCounters {
   uint32_t records;         // appended and kept
   uint32_t rows_dropped;    // ROW records not kept (ring full, card failed, file full)
+  uint32_t optional_skipped;  // append_optional() records left out while the card was behind
   uint32_t records_dropped; // all records not kept
   uint32_t blocks_written;  // blocks the card accepted (schema included)
   uint8_t ring_max;         // most sealed blocks waiting at once
@@ -61,6 +62,11 @@ class FlightLog {
 
   LogState open(const LogConfig& config, MicrosClock clock, uint32_t session_seed);
   bool append(const void* record, uint8_t length);
+  // A record that yields to the rows (the 10 Hz HGT): kept only while no sealed block is waiting
+  // for the card, so during a card stall the ring's room goes to ROW records and a 200 ms stall
+  // still loses no row. False: not kept (the caller may offer it again next iteration);
+  // counters().optional_skipped counts those refusals.
+  bool append_optional(const void* record, uint8_t length);
   void step(uint32_t now_us);
   // Seals the partial block; step() then writes the rest and stops the stream (state kClosed).
   void close();

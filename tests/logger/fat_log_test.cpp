@@ -34,6 +34,8 @@ struct Flight {
   uint64_t next_tick_us = 0;
   uint32_t max_step_bytes = 0;
   long height_every = 0;  // > 0: an HGT record every this many iterations, as the firmware writes
+  long heights_kept = 0;
+  bool height_due = false;
 
   explicit Flight(const Image& img, bool attach = true, uint8_t ring_blocks = 4,
                   const devices::SdCard::Config& card = devices::SdCard::Config())
@@ -67,12 +69,16 @@ struct Flight {
       next_tick_us += 10000;
       Row r = row_for(iteration, (uint32_t)now_us());
       if (log.append(&r, sizeof r)) kept.push_back(r);
-      if (height_every > 0 && iteration % height_every == 0) {
+      if (height_every > 0 && iteration % height_every == 0) height_due = true;
+      if (height_due) {
         logger::format::Height h = {};
         h.type = logger::format::kRecordHeight;
         h.t_s = r.t_s;
         h.height_m = (int16_t)iteration;
-        log.append(&h, sizeof h);
+        if (log.append_optional(&h, sizeof h)) {
+          ++heights_kept;
+          height_due = false;  // as firmware/log_task.cpp: offered again until taken
+        }
       }
       uint32_t b0 = hal::fake::spi_bytes();
       log.step(hal::clock::now_us());
@@ -393,6 +399,11 @@ uint32_t stall_case(const std::string& name, uint32_t stall_ms, long height_ever
     EXPECT_GE(f.log.card_counters().max_busy_us, stall_ms * 1000 - 10000);
     lost = f.log.counters().rows_dropped;
     EXPECT_EQ(lost + f.kept.size(), 500u);
+    if (height_every > 0) {
+      // Offered again until taken, the HGT records are all there but those the stall swallowed.
+      EXPECT_LE(f.heights_kept, 500 / height_every);
+      EXPECT_GE(f.heights_kept, 500 / height_every - (long)(stall_ms / (10 * height_every)) - 1);
+    }
     kept = f.kept;
   }
   std::string report;
@@ -410,7 +421,9 @@ TEST(FlightLog, A200msCardStallLosesNoRow) {
 }
 
 TEST(FlightLog, A200msCardStallLosesNoRowWithTheHeightRecordsToo) {
-  // The firmware's mix: a ROW every iteration, an HGT every tenth (config::kLogHeightHz).
+  // The firmware's mix: a ROW every iteration, an HGT every tenth (config::kLogHeightHz), the HGT
+  // through append_optional(): it yields while the card is behind. (Appended like a ROW, it would
+  // cost 2 rows in this stall.)
   uint32_t lost = stall_case("stall200h", 200, 10);
   std::cout << "rows lost in a 200 ms stall with HGT at 10 Hz: " << lost << "\n";
   EXPECT_EQ(lost, 0u);
