@@ -325,9 +325,29 @@ TEST(FirmwareSafety, ArmingIsRefusedBelowTheWarningLevel) {
   EXPECT_NE(f.console.find("battery-low"), std::string::npos) << f.console;
 }
 
+TEST(FirmwareSafety, ARadioLossDescendsOnTheHeightEstimateAndTouchdownDisarms) {
+  // The field does not move, so to the estimate the craft sits still however the loop pushes:
+  // the failsafe's descent (a climb-rate setpoint) winds the collective down, the landing
+  // detector calls it touchdown, and the supervisor disarms with "landed", long before 20 s.
+  Field f;
+  take_off(f);
+  f.run_s(3.0);  // the barometer heard, the estimate valid
+  f.transmitter_on = false;
+  f.run_s(1.5);
+  ASSERT_EQ(f.state(), State::kFailsafeDescend) << f.console;
+  f.run_s(8.0);
+  EXPECT_EQ(f.state(), State::kDisarmed) << f.console;
+  EXPECT_NE(f.console.find("by=landed"), std::string::npos) << f.console;
+  EXPECT_TRUE(f.all_pulses(1000));
+}
+
 TEST(FirmwareSafety, ALowPackInFlightWarnsAndACriticalOneSustainedStartsTheDescent) {
   Field f;
   take_off(f);
+  // The field does not fly: with a barometer the estimate would see a craft that never sinks and
+  // the landing detector would end the descent (the next test). Without one, the fixed-collective
+  // descent flies, whose latching this test is about.
+  f.detach_imu_chip(devices::Bmp085Model::kAddress);
   f.set_battery_v(13.8);  // 3.45 V per cell: warning
   f.run_s(3.0);
   EXPECT_EQ(f.state(), State::kArmed);
