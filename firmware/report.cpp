@@ -92,17 +92,17 @@ void safety_line() {
     console::text_P(PSTR(" wdt-recoveries="));
     console::u32(s.watchdog_recoveries);
   }
-  // Height (libs/altitude): h=<m> vz=<m/s> while the estimate is valid, h=invalid otherwise.
+  // Height (libs/altitude): h=<m> vz=<m/s> to 0.1 while the estimate is valid, h=invalid
+  // otherwise (the learnt hover collective and finer figures are in the log's HGT record: every
+  // number formatted here costs ~2,500 cycles in the iteration that prints it).
   if (s.height_valid) {
     console::text_P(PSTR(" h="));
-    console::fixed((int32_t)(s.height_m * 100.0f), 2);
+    console::fixed((int32_t)(s.height_m * 10.0f), 1);
     console::text_P(PSTR(" vz="));
-    console::fixed((int32_t)(s.climb_rate_m_s * 100.0f), 2);
+    console::fixed((int32_t)(s.climb_rate_m_s * 10.0f), 1);
   } else {
     console::text_P(PSTR(" h=invalid"));
   }
-  console::text_P(PSTR(" hover="));
-  console::fixed((int32_t)(s.hover_collective * 1000.0f), 3);
   if (s.alt_hold) console::text_P(PSTR(" alt-hold"));
   if (s.landed) console::text_P(PSTR(" landed"));
   console::newline();

@@ -124,7 +124,11 @@ void HoverLearner::update(float collective, bool flying, float height_m, float c
       !(body_z_up > config_.min_body_z_up) || !(dt_s > 0.0f && dt_s < 1.0f)) {
     return;
   }
-  hover_ = clampf(hover_ + (collective - hover_) * (dt_s / (config_.time_constant_s + dt_s)), config_.min, config_.max);
+  if (dt_s != weight_dt_s_) {
+    weight_ = dt_s / (config_.time_constant_s + dt_s);
+    weight_dt_s_ = dt_s;
+  }
+  hover_ = clampf(hover_ + (collective - hover_) * weight_, config_.min, config_.max);
 }
 
 // ---- landing detector ----------------------------------------------------------------------------

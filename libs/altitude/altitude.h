@@ -130,6 +130,7 @@ class HoverLearner {
  private:
   HoverConfig config_;
   float hover_;
+  float weight_ = 0, weight_dt_s_ = -1;  // dt / (tau + dt) for the dt it was computed for (a division less)
 };
 
 // ---- landing detector for a controlled descent ----------------------------------------------
