@@ -35,11 +35,16 @@ TEST(Scenario, ParsesSettingsEventsAndAssertions) {
   EXPECT_EQ(s.assertions[1].t1_s, 8);
   EXPECT_EQ(s.assertions[2].kind, sitl::Assertion::Kind::kDuring);
   EXPECT_EQ(s.assertions[3].cond.text, "reset=power-on");
+  // Channel 7 (altitude hold) is a switch like channel 5, and a wire of its own.
+  sitl::Scenario h;
+  ASSERT_TRUE(sitl::parse_scenario("duration 5\n1 althold on\n2 wire 7 cut\n3 althold off\n", "t", &h, &err)) << err;
+  ASSERT_EQ(h.events.size(), 3u);
+  EXPECT_EQ(h.events[0].words[1], "on");
 }
 
 TEST(Scenario, RejectsBadInputWithTheLine) {
   const char* bad[] = {"1 roll\n", "1 fly 3\n", "x roll 1500\n", "at 2 expect rol < 3\n", "at 2 expect roll ~ 3\n",
-                       "at 2 expect state < armed\n", "1 wire 7 cut\n", "1 sensor lidar absent\n", "duration -1\n",
+                       "at 2 expect state < armed\n", "1 wire 8 cut\n", "1 althold maybe\n", "1 sensor lidar absent\n", "duration -1\n",
                        "at 99 expect roll < 1\n", "from 5 to 4 expect roll < 1\n", "1 glitch 2 0\n", "at 1 roll < 3\n"};
   for (const char* text : bad) {
     sitl::Scenario s;
