@@ -37,6 +37,7 @@ constexpr uint8_t kRecordRow = 0x01;     // every control iteration
 constexpr uint8_t kRecordGps = 0x02;     // every new GPS fix
 constexpr uint8_t kRecordEvent = 0x03;   // arming, failsafes, sensor faults, reset cause, log trouble
 constexpr uint8_t kRecordStatus = 0x04;  // once a second: stack low-water, drops, card figures
+constexpr uint8_t kRecordHeight = 0x05;  // 10 Hz: the vertical estimate and setpoints (HGT)
 constexpr uint8_t kRecordFmt = 0xF0;     // schema: a record type
 constexpr uint8_t kRecordCol = 0xF1;     // schema: one column of a record type
 
@@ -105,6 +106,23 @@ struct QUAD_LOG_PACKED ColRecord {
   X(esc3_us, uint16_t, 'H', 1.0f, "us")                   \
   X(esc4_us, uint16_t, 'H', 1.0f, "us")
 
+// HGT: its own 10 Hz record rather than ROW columns, so ROW stays 70 bytes (7 a block) and the
+// 4-block ring still rides out a 200 ms card stall (the height's own bandwidth is ~1 Hz).
+#define QUAD_LOG_HEIGHT_COLUMNS(X)                \
+  X(t_s, uint32_t, 'I', 1e-6f, "s")               \
+  X(height_m, int16_t, 'h', 1e-2f, "m")           \
+  X(climb_m_s, int16_t, 'h', 1e-3f, "m/s")        \
+  X(height_sp_m, int16_t, 'h', 1e-2f, "m")        \
+  X(climb_sp_m_s, int16_t, 'h', 1e-3f, "m/s")     \
+  X(hover_u1, int16_t, 'h', 1e-4f, "")            \
+  X(u1, int16_t, 'h', 1e-4f, "")                  \
+  X(vflags, uint8_t, 'B', 1.0f, "bits")
+
+// HGT vflags: bit 0 height estimate valid, 1 altitude hold flying, 2 landed (landing detector),
+// bits 4-5 the setpoints' quad::VerticalMode (0 collective, 1 altitude, 2 climb rate).
+constexpr uint8_t kVflagHeightValid = 1u << 0, kVflagAltHold = 1u << 1, kVflagLanded = 1u << 2;
+constexpr uint8_t kVflagModeShift = 4;
+
 #define QUAD_LOG_GPS_COLUMNS(X)                 \
   X(t_s, uint32_t, 'I', 1e-6f, "s")             \
   X(lat_deg, int32_t, 'i', 1e-7f, "deg")        \
@@ -147,11 +165,18 @@ struct QUAD_LOG_PACKED Status {
   uint8_t type;  // kRecordStatus
   QUAD_LOG_STATUS_COLUMNS(QUAD_LOG_FIELD)
 };
+struct QUAD_LOG_PACKED Height {
+  uint8_t type;  // kRecordHeight
+  QUAD_LOG_HEIGHT_COLUMNS(QUAD_LOG_FIELD)
+};
 #undef QUAD_LOG_FIELD
 // Stored units per column unit (1 / scale), for the writer: a multiplication, not a division.
 #define QUAD_LOG_PER_UNIT(name, ctype, storage, scale, unit) constexpr float name = 1.0f / (scale);
 namespace row_per_unit {
 QUAD_LOG_ROW_COLUMNS(QUAD_LOG_PER_UNIT)
+}
+namespace height_per_unit {
+QUAD_LOG_HEIGHT_COLUMNS(QUAD_LOG_PER_UNIT)
 }
 #undef QUAD_LOG_PER_UNIT
 // rc5_us (the programme switch) is kept to 8 us in a byte to make room for script_kind: 7 rows

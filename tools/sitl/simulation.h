@@ -42,7 +42,7 @@ struct TraceRow {
   // (1 Hz; NaN while it has no valid position).
   double north_m, east_m, gps_north_m, gps_east_m, fw_north_m, fw_east_m;
   double esc_us[4];
-  double stick_us[6];
+  double stick_us[7];  // channels 1..7
 };
 
 class Simulation {
