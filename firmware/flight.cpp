@@ -254,12 +254,11 @@ void control_task() {
 
   // The programmed script (channel 5) runs only in normal armed flight (and a mission only with
   // its sensors).
-  if (!safety::script_allowed(g.supervisor.state(), config::kScript == config::Script::kMission, g.imu.healthy())) {
+  if (!safety::script_allowed(g.supervisor.state(), config::kScript == config::Script::kMission, g.imu.healthy()) ||
+      g.script_event == receiver::Switch::Event::kOff) {
     stop_script();
   } else if (g.script_event == receiver::Switch::Event::kOn) {
     start_script();
-  } else if (g.script_event == receiver::Switch::Event::kOff) {
-    stop_script();
   }
   g.script_event = receiver::Switch::Event::kNone;
 

@@ -9,8 +9,8 @@ constexpr uint16_t entry(uint16_t i) {
   for (uint8_t b = 0; b < 8; ++b) v = (uint16_t)((v << 1) ^ ((v & 0x8000) ? 0x1021 : 0));
   return v;
 }
-#define E4(i) entry(i), entry(i + 1), entry(i + 2), entry(i + 3)
-#define E16(i) E4(i), E4(i + 4), E4(i + 8), E4(i + 12)
+#define E4(i) entry(i), entry((i) + 1), entry((i) + 2), entry((i) + 3)
+#define E16(i) E4(i), E4((i) + 4), E4((i) + 8), E4((i) + 12)
 // Table-driven: 512 bytes of flash, about 12 cycles a byte on the AVR instead of ~60 bitwise.
 const uint16_t kCrc16Table[256] PROGMEM = {
     E16(0),   E16(16),  E16(32),  E16(48),  E16(64),  E16(80),  E16(96),  E16(112),

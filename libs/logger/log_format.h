@@ -148,6 +148,7 @@ struct QUAD_LOG_PACKED Status {
 };
 #undef QUAD_LOG_FIELD
 // Stored units per column unit (1 / scale), for the writer: a multiplication, not a division.
+// NOLINTNEXTLINE(bugprone-macro-parentheses): `name` is the identifier being declared.
 #define QUAD_LOG_PER_UNIT(name, ctype, storage, scale, unit) constexpr float name = 1.0f / (scale);
 namespace row_per_unit {
 QUAD_LOG_ROW_COLUMNS(QUAD_LOG_PER_UNIT)
