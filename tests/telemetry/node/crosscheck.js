@@ -1,0 +1,209 @@
+#!/usr/bin/env node
+// The node-mavlink cross-check of libs/telemetry (ctest: telemetry.crosscheck_node_mavlink).
+//
+//   node crosscheck.js TELEMETRY_CROSSCHECK_BINARY WORK_DIR
+//
+// 1. Our message table (ids, MAVLink 1 and 2 lengths, CRC_EXTRA) equals mavlink-mappings'.
+// 2. Frames our encoder wrote are split and CRC-checked by node-mavlink, every field it decodes
+//    equals what our encoder was given, and node-mavlink serialising the decoded message again
+//    gives byte for byte the same MAVLink 2 frame (truncation and CRC included).
+// 3. Frames node-mavlink writes (MAVLink 2 and 1, a signed one, an unknown message, a corrupted
+//    one) are parsed by ours: every field of every message we receive must match, the others be
+//    dropped and counted.
+// Exit 0: all matched; 1: a mismatch (each printed); 77: node-mavlink is not installed (skip).
+'use strict';
+const { execFileSync } = require('child_process');
+const fs = require('fs');
+const path = require('path');
+
+let mav;
+try {
+  mav = require('node-mavlink');
+} catch (e) {
+  console.log('SKIP: node-mavlink is not installed in ' + __dirname +
+              ' (tools/install-deps runs npm ci there)');
+  process.exit(77);
+}
+const { minimal, common, MavLinkPacketSplitter, MavLinkPacketParser, MavLinkProtocolV1,
+        MavLinkProtocolV2, MavLinkPacketSignature, x25crc } = mav;
+const REGISTRY = { ...minimal.REGISTRY, ...common.REGISTRY };
+const BY_NAME = {};
+for (const id of Object.keys(REGISTRY)) BY_NAME[REGISTRY[id].MSG_NAME] = REGISTRY[id];
+
+const [binary, workDir] = process.argv.slice(2);
+if (!binary || !workDir) {
+  console.error('usage: crosscheck.js TELEMETRY_CROSSCHECK_BINARY WORK_DIR');
+  process.exit(2);
+}
+fs.mkdirSync(workDir, { recursive: true });
+
+let failures = 0;
+let checks = 0;
+function expect(ok, what) {
+  ++checks;
+  if (!ok) {
+    ++failures;
+    console.log('MISMATCH: ' + what);
+  }
+}
+function same(a, b) {
+  if (typeof a === 'bigint' || typeof b === 'bigint') return BigInt(a) === BigInt(b);
+  return a === b;
+}
+
+function parseFrames(bytes) {
+  return new Promise((resolve, reject) => {
+    const splitter = new MavLinkPacketSplitter();
+    const parser = new MavLinkPacketParser();
+    const packets = [];
+    splitter.pipe(parser);
+    parser.on('data', p => packets.push(p));
+    parser.on('end', () => resolve({ packets, invalid: splitter.invalidPackages,
+                                     unknown: splitter.unknownPackagesCount }));
+    parser.on('error', reject);
+    splitter.end(bytes);
+  });
+}
+
+function run(...args) {
+  return JSON.parse(execFileSync(binary, args, { encoding: 'utf8' }));
+}
+
+function baseLength(clazz) {
+  return clazz.FIELDS.filter(f => !f.extension)
+    .reduce((n, f) => n + (f.length ? f.length * f.size : f.size), 0);
+}
+
+function checkTable() {
+  for (const e of run('table')) {
+    const clazz = REGISTRY[e.id];
+    expect(!!clazz, `table id ${e.id} unknown to mavlink-mappings`);
+    if (!clazz) continue;
+    const n = clazz.MSG_NAME;
+    expect(e.crc_extra === clazz.MAGIC_NUMBER, `${n} CRC_EXTRA ${e.crc_extra} != ${clazz.MAGIC_NUMBER}`);
+    expect(e.full_length === clazz.PAYLOAD_LENGTH, `${n} length ${e.full_length} != ${clazz.PAYLOAD_LENGTH}`);
+    expect(e.base_length === baseLength(clazz), `${n} MAVLink 1 length ${e.base_length} != ${baseLength(clazz)}`);
+  }
+}
+
+async function checkOurEncoder() {
+  const file = path.join(workDir, 'ours.bin');
+  const sent = run('write', file);
+  const bytes = fs.readFileSync(file);
+  const { packets, invalid, unknown } = await parseFrames(bytes);
+  expect(invalid === 0, `node-mavlink rejected ${invalid} of our frames (CRC)`);
+  expect(unknown === 0, `node-mavlink did not know ${unknown} of our frames`);
+  expect(packets.length === sent.length, `node-mavlink found ${packets.length} frames, we wrote ${sent.length}`);
+  const total = sent.reduce((n, s) => n + s.length, 0);
+  expect(total === bytes.length, `frame lengths add up to ${total}, file has ${bytes.length}`);
+  for (let i = 0; i < Math.min(packets.length, sent.length); ++i) {
+    const p = packets[i], s = sent[i];
+    const where = `frame ${i} (${s.name} v${s.version})`;
+    const clazz = BY_NAME[s.name];
+    expect(p.header.msgid === clazz.MSG_ID, `${where}: msgid ${p.header.msgid}`);
+    expect(p.protocol.constructor.NAME === (s.version === 2 ? 'MAV_V2' : 'MAV_V1'), `${where}: protocol ${p.protocol.constructor.NAME}`);
+    expect(p.header.seq === s.seq, `${where}: seq ${p.header.seq} != ${s.seq}`);
+    expect(p.header.sysid === s.sysid && p.header.compid === s.compid, `${where}: ids`);
+    expect(p.buffer.length === s.length, `${where}: frame length ${p.buffer.length} != ${s.length}`);
+    // The CRC again, from the raw bytes, with mavlink-mappings' CRC_EXTRA.
+    const crc = x25crc(p.buffer, 1, 2, clazz.MAGIC_NUMBER);
+    expect(crc === p.buffer.readUInt16LE(p.buffer.length - 2), `${where}: CRC`);
+    const data = p.protocol.data(p.payload, clazz);
+    for (const f of clazz.FIELDS) {
+      if (s.version === 1 && f.extension) continue;  // not carried by MAVLink 1
+      expect(f.source in s.fields, `${where}: our test gives no value for ${f.source}`);
+      const want = s.fields[f.source];
+      const got = data[f.name];
+      expect(same(got, want), `${where}: ${f.source} = ${got}, we encoded ${want}`);
+    }
+    if (s.version === 2) {
+      const again = new MavLinkProtocolV2(s.sysid, s.compid).serialize(data, s.seq);
+      expect(Buffer.compare(again, p.buffer) === 0,
+             `${where}: node-mavlink writes ${again.toString('hex')}, we wrote ${p.buffer.toString('hex')}`);
+    }
+  }
+  console.log(`our encoder -> node-mavlink: ${packets.length} frames decoded`);
+}
+
+function message(name, values) {
+  const m = new BY_NAME[name]();
+  Object.assign(m, values);
+  return m;
+}
+
+async function checkOurParser() {
+  // What node-mavlink sends, and what our parser must make of it (null: dropped).
+  const cases = [
+    [2, message('PARAM_REQUEST_LIST', { targetSystem: 1, targetComponent: 1 })],
+    [2, message('PARAM_REQUEST_READ', { targetSystem: 1, targetComponent: 0, paramId: 'RATE_ROLL_KP', paramIndex: -1 })],
+    [2, message('PARAM_REQUEST_READ', { targetSystem: 1, targetComponent: 1, paramId: '', paramIndex: 513 })],
+    [2, message('PARAM_SET', { targetSystem: 1, targetComponent: 1, paramId: 'ABCDEFGHIJKLMNOP', paramValue: 0.0875, paramType: 9 })],
+    [2, message('PARAM_SET', { targetSystem: 1, targetComponent: 1, paramId: 'X', paramValue: 0, paramType: 0 })],
+    [2, message('COMMAND_LONG', { targetSystem: 1, targetComponent: 1, command: 400, confirmation: 0,
+                                  _param1: 1, _param2: 21196, _param3: -0.5, _param4: 1e-3,
+                                  _param5: 123456.75, _param6: -7, _param7: 3.25 })],
+    [2, message('HEARTBEAT', { type: 6, autopilot: 8, baseMode: 192, customMode: 0, systemStatus: 4, mavlinkVersion: 3 })],
+    [1, message('HEARTBEAT', { type: 6, autopilot: 8, baseMode: 0, customMode: 0xDEADBEEF, systemStatus: 4, mavlinkVersion: 3 })],
+    [1, message('PARAM_SET', { targetSystem: 1, targetComponent: 1, paramId: 'YAW_KP', paramValue: -3.5, paramType: 9 })],
+    [1, message('COMMAND_LONG', { targetSystem: 1, targetComponent: 1, command: 400, confirmation: 2,
+                                  _param1: 0, _param2: 0, _param3: 0, _param4: 0, _param5: 0, _param6: 0, _param7: 0 })],
+    [2, message('SYSTEM_TIME', { timeUnixUsec: 1700000000000000n, timeBootMs: 5 }), 'unknown'],
+    [2, message('PARAM_SET', { targetSystem: 1, targetComponent: 1, paramId: 'SIGNED', paramValue: 1, paramType: 9 }), 'signed'],
+    [2, message('PARAM_SET', { targetSystem: 1, targetComponent: 1, paramId: 'CORRUPT', paramValue: 1, paramType: 9 }), 'corrupt'],
+    [2, message('PARAM_REQUEST_LIST', { targetSystem: 1, targetComponent: 1 })],
+  ];
+  const chunks = [Buffer.from([0x00, 0x55, 0xAA])];  // line noise first
+  const expected = [];
+  cases.forEach(([version, m, how], i) => {
+    const seq = (i * 37) & 0xFF;
+    let frame;
+    if (how === 'signed') {
+      const proto = new MavLinkProtocolV2(255, 190, 0x01);
+      frame = proto.sign(proto.serialize(m, seq), 1, MavLinkPacketSignature.key('test key'));
+    } else {
+      const proto = version === 2 ? new MavLinkProtocolV2(255, 190) : new MavLinkProtocolV1(255, 190);
+      frame = proto.serialize(m, seq);
+    }
+    if (how === 'corrupt') frame[frame.length - 5] ^= 0x40;
+    chunks.push(frame);
+    if (!how) expected.push({ version, seq, m });
+  });
+  const file = path.join(workDir, 'theirs.bin');
+  fs.writeFileSync(file, Buffer.concat(chunks));
+  const result = run('read', file);
+  expect(result.frames.length === expected.length, `our parser decoded ${result.frames.length} frames, node-mavlink sent ${expected.length} good ones`);
+  for (let i = 0; i < Math.min(result.frames.length, expected.length); ++i) {
+    const got = result.frames[i], want = expected[i];
+    const clazz = want.m.constructor;
+    const where = `frame ${i} (${clazz.MSG_NAME} v${want.version})`;
+    expect(got.name === clazz.MSG_NAME, `${where}: decoded as ${got.name}`);
+    expect(got.msgid === clazz.MSG_ID && got.version === want.version && got.seq === want.seq &&
+           got.sysid === 255 && got.compid === 190, `${where}: header ${JSON.stringify(got)}`);
+    if (!got.fields) continue;
+    for (const f of clazz.FIELDS) {
+      const key = f.source.startsWith('param') && /^param[1-7]$/.test(f.source) ? f.source : f.source;
+      let w = want.m[f.name];
+      if (f.type === 'float') w = Math.fround(w);
+      if (f.type.startsWith('char')) w = String(w).slice(0, f.length);
+      expect(key in got.fields, `${where}: our decoder gives no ${key}`);
+      expect(same(got.fields[key], w), `${where}: ${key} = ${got.fields[key]}, node-mavlink sent ${w}`);
+    }
+  }
+  const st = result.stats;
+  expect(st.unknown_id === 1, `unknown_id ${st.unknown_id} != 1`);
+  expect(st.signed_frames === 1, `signed_frames ${st.signed_frames} != 1`);
+  expect(st.bad_crc === 1, `bad_crc ${st.bad_crc} != 1`);
+  expect(st.noise_bytes >= 3, `noise_bytes ${st.noise_bytes} < 3`);
+  console.log(`node-mavlink -> our parser: ${result.frames.length} frames decoded, stats ${JSON.stringify(st)}`);
+}
+
+(async () => {
+  checkTable();
+  await checkOurEncoder();
+  await checkOurParser();
+  console.log(`${checks - failures} passed, ${failures} failed`);
+  process.exit(failures === 0 ? 0 : 1);
+})().catch(e => {
+  console.log('crosscheck.js: ' + e.stack);
+  process.exit(1);
+});
