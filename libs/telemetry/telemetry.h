@@ -316,4 +316,49 @@ class VersionPolicy {
   uint8_t v1_in_a_row_ = 0;
 };
 
+// ---- streams and the byte budget -----------------------------------------------------------------
+// A serial link at `baud` (8N1) carries baud / 10 bytes a second. Streams get kStreamSharePct of
+// that, the rest stays free for replies (PARAM_VALUE, COMMAND_ACK, STATUSTEXT). Essential streams
+// (HEARTBEAT: ground stations drop a link after a few seconds without one) keep their rate; the
+// others share what is left, all slowed by one factor when their wanted rates do not fit.
+constexpr uint8_t kStreamSharePct = 80;
+constexpr uint8_t kMaxStreams = 8;
+
+struct StreamSpec {
+  uint8_t frame_bytes;  // the longest frame the stream sends (MAVLink 2, untruncated)
+  uint8_t wanted_hz;    // 1..100
+  bool essential;
+};
+
+class StreamScheduler {
+ public:
+  static constexpr uint8_t kNone = 0xFF;
+  // Plans the periods; false (nothing planned) if the essential streams alone exceed the budget,
+  // a rate is 0 or there are more than kMaxStreams. `specs` must outlive the scheduler.
+  bool plan(uint32_t baud, const StreamSpec* specs, uint8_t count, uint32_t now_ms);
+  uint16_t period_ms(uint8_t stream) const { return period_ms_[stream]; }
+  uint32_t budget_bytes_per_s() const { return budget_; }
+  uint32_t planned_bytes_per_s() const;  // at the planned periods, frames at their longest
+  // The most overdue stream whose frame fits in `tx_space` bytes, marked sent; kNone if none is
+  // due or the due one does not fit yet (it waits, counted in deferred(): nothing is torn).
+  uint8_t next(uint32_t now_ms, uint8_t tx_space);
+  uint16_t deferred() const { return deferred_; }
+
+ private:
+  const StreamSpec* specs_ = nullptr;
+  uint8_t count_ = 0;
+  uint32_t budget_ = 0;
+  uint16_t deferred_ = 0;
+  uint16_t period_ms_[kMaxStreams] = {};
+  uint32_t due_ms_[kMaxStreams] = {};
+};
+
+// Counts what the link sent and what it dropped: a frame goes out whole or not at all.
+struct TxStats {
+  uint16_t frames;
+  uint16_t dropped;   // did not fit in the transmit ring
+};
+// True if a frame of `frame_bytes` fits in `tx_space` (then queue it); counts either way.
+bool admit_frame(TxStats& stats, uint8_t frame_bytes, uint8_t tx_space);
+
 }  // namespace telemetry

@@ -1,4 +1,4 @@
-quad_gtest(telemetry_test SOURCES telemetry_test.cpp LIBS telemetry)
+quad_gtest(telemetry_test SOURCES telemetry_test.cpp streams_test.cpp LIBS telemetry)
 
 # Random, corrupted and torn streams seeded with real frames (fuzz_corpus/): no crash, hang or
 # UB, and no frame handed out that an independent CRC over the fed bytes rejects.

@@ -1,0 +1,115 @@
+// libs/telemetry streams: periods from the byte budget, and the scheduler over a simulated link
+// whose transmit ring drains at the baud rate.
+#include <gtest/gtest.h>
+
+#include "telemetry.h"
+
+using namespace telemetry;
+
+namespace {
+
+// HEARTBEAT, ATTITUDE, SYS_STATUS, GPS_RAW_INT at their longest MAVLink 2 frames.
+const StreamSpec kSpecs[] = {
+    {21, 1, true},
+    {40, 10, false},
+    {55, 1, false},
+    {64, 2, false},
+};
+constexpr uint8_t kCount = sizeof(kSpecs) / sizeof(kSpecs[0]);
+
+struct Link {
+  uint32_t baud;
+  uint32_t queued = 0;       // bytes in a 128-byte ring
+  uint32_t drain_credit = 0; // bits worth of time not yet spent
+  void step_ms() {
+    drain_credit += baud;    // bits in 1 ms, times 1000
+    const uint32_t bytes = drain_credit / 10000;
+    drain_credit %= 10000;
+    queued = bytes > queued ? 0 : queued - bytes;
+  }
+  uint8_t space() const { return (uint8_t)(128 - queued); }
+};
+
+// Runs `seconds` of 100 Hz iterations; returns frames per stream.
+std::vector<int> fly(StreamScheduler& s, Link& link, uint32_t start_ms, int seconds, uint32_t* bytes) {
+  std::vector<int> sent(kCount, 0);
+  *bytes = 0;
+  for (uint32_t t = 0; t < (uint32_t)seconds * 1000; ++t) {
+    link.step_ms();
+    if (t % 10 != 0) continue;
+    const uint8_t i = s.next(start_ms + t, link.space());
+    if (i == StreamScheduler::kNone) continue;
+    ++sent[i];
+    link.queued += kSpecs[i].frame_bytes;
+    *bytes += kSpecs[i].frame_bytes;
+    EXPECT_LE(link.queued, 128u);
+  }
+  return sent;
+}
+
+}  // namespace
+
+TEST(TelemetryStreams, FastLinkGetsTheWantedRates) {
+  StreamScheduler s;
+  ASSERT_TRUE(s.plan(57600, kSpecs, kCount, 0));
+  EXPECT_EQ(s.budget_bytes_per_s(), 4608u);
+  EXPECT_EQ(s.period_ms(0), 1000);
+  EXPECT_EQ(s.period_ms(1), 100);
+  EXPECT_EQ(s.period_ms(2), 1000);
+  EXPECT_EQ(s.period_ms(3), 500);
+}
+
+TEST(TelemetryStreams, SlowLinkSlowsTheRestButNotTheHeartbeat) {
+  StreamScheduler s;
+  ASSERT_TRUE(s.plan(4800, kSpecs, kCount, 0));   // 384 bytes/s for streams; 583 wanted
+  EXPECT_EQ(s.budget_bytes_per_s(), 384u);
+  EXPECT_EQ(s.period_ms(0), 1000);
+  EXPECT_GT(s.period_ms(1), 100);
+  EXPECT_LE(s.planned_bytes_per_s(), s.budget_bytes_per_s());
+  // One factor for all: ATTITUDE and GPS_RAW_INT keep their 5:1 ratio of rates.
+  EXPECT_NEAR((double)s.period_ms(3) / s.period_ms(1), 5.0, 0.05);
+}
+
+TEST(TelemetryStreams, EssentialStreamsThatDoNotFitAreRefused) {
+  StreamScheduler s;
+  EXPECT_FALSE(s.plan(150, kSpecs, kCount, 0));  // 12 bytes/s < HEARTBEAT's 21
+  const StreamSpec zero[] = {{21, 0, true}};
+  EXPECT_FALSE(s.plan(57600, zero, 1, 0));
+  EXPECT_EQ(s.next(0, 255), StreamScheduler::kNone);  // a failed plan sends nothing
+}
+
+TEST(TelemetryStreams, SimulatedLinksCarryThePlannedRatesWithoutOverflow) {
+  for (uint32_t baud : {9600UL, 57600UL}) {
+    for (uint32_t start : {0UL, 0xFFFFF000UL}) {  // and across the millisecond clock's wrap
+      StreamScheduler s;
+      ASSERT_TRUE(s.plan(baud, kSpecs, kCount, start));
+      Link link{baud};
+      uint32_t bytes = 0;
+      const std::vector<int> sent = fly(s, link, start, 20, &bytes);
+      for (uint8_t i = 0; i < kCount; ++i) {
+        const double want = 20000.0 / s.period_ms(i);
+        EXPECT_NEAR(sent[i], want, want * 0.1 + 1) << baud << " stream " << (int)i;
+      }
+      EXPECT_LE(bytes / 20, baud / 10) << baud;
+    }
+  }
+}
+
+TEST(TelemetryStreams, ADueStreamWaitsForRoomAndAStalledLinkGetsNoBurst) {
+  StreamScheduler s;
+  ASSERT_TRUE(s.plan(57600, kSpecs, kCount, 0));
+  EXPECT_EQ(s.next(5, 10), StreamScheduler::kNone);  // all due, none fits in 10 bytes
+  EXPECT_GE(s.deferred(), 1);
+  // Ten seconds of a full ring, then room: each stream once, not ten seconds' worth.
+  int sent = 0;
+  for (uint32_t t = 10000; t < 10100; t += 10) sent += s.next(t, 255) != StreamScheduler::kNone;
+  EXPECT_EQ(sent, kCount);
+}
+
+TEST(TelemetryStreams, AdmitFrameCountsSentAndDropped) {
+  TxStats st = {};
+  EXPECT_TRUE(admit_frame(st, 66, 66));
+  EXPECT_FALSE(admit_frame(st, 66, 65));
+  EXPECT_EQ(st.frames, 1);
+  EXPECT_EQ(st.dropped, 1);
+}
