@@ -118,6 +118,11 @@ int16_t read(Port port) {
   return byte;
 }
 
+uint8_t tx_space(Port port) {
+  // One byte read: the ISR only ever frees space, so a stale value errs on the safe side.
+  return (valid(port) && g_port[(uint8_t)port].tx) ? g_port[(uint8_t)port].tx->free_space() : 0;
+}
+
 uint8_t available(Port port) {
   return (valid(port) && g_port[(uint8_t)port].rx) ? g_port[(uint8_t)port].rx->size() : 0;
 }

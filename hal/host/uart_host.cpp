@@ -102,6 +102,11 @@ int16_t read(Port port) {
   return b;
 }
 
+uint8_t tx_space(Port port) {
+  FakePort* p = port_of((uint8_t)port);
+  return (p && p->tx) ? p->tx->free_space() : 0;
+}
+
 uint8_t available(Port port) {
   FakePort* p = port_of((uint8_t)port);
   return (p && p->rx) ? p->rx->size() : 0;

@@ -78,6 +78,17 @@ TEST_F(UartTest, FullTxRingRefusesAndCountsInsteadOfBlocking) {
   EXPECT_TRUE(hal::uart::flush(Port::kUsart2, 1000));
 }
 
+TEST_F(UartTest, TxSpaceTellsWhatAWholeFrameNeeds) {
+  hal::fake::uart_pause_tx(2, true);
+  EXPECT_EQ(hal::uart::tx_space(Port::kUsart2), 8);
+  EXPECT_EQ(hal::uart::write(Port::kUsart2, "abc"), 3);
+  EXPECT_EQ(hal::uart::tx_space(Port::kUsart2), 5);
+  hal::fake::uart_pause_tx(2, false);
+  EXPECT_EQ(hal::fake::uart_take_output(2), "abc");
+  EXPECT_EQ(hal::uart::tx_space(Port::kUsart2), 8);
+  EXPECT_EQ(hal::uart::tx_space(Port::kUsart3), 0);  // never opened
+}
+
 TEST_F(UartTest, ClosedPortReadsNothingAndWritesNothing) {
   hal::uart::close(Port::kUsart2);
   hal::fake::uart_receive(2, "x");

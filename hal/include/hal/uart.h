@@ -30,6 +30,9 @@ void close(Port port);
 uint16_t write(Port port, const uint8_t* data, uint16_t length);
 uint16_t write(Port port, const char* text);    // NUL-terminated, in RAM
 uint16_t write_P(Port port, const char* text);  // NUL-terminated, in program memory (PSTR)
+// Free bytes in the TX ring now (more may free up as the ISR sends): a writer that must not
+// tear a frame queues it only if it fits whole.
+uint8_t tx_space(Port port);
 // Next received byte, or -1 if none.
 int16_t read(Port port);
 uint8_t available(Port port);
