@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "hal/progmem.h"
+#include "quad_types.h"
 #include "telemetry.h"
 #include "wire.h"
 
@@ -36,6 +37,44 @@ Heartbeat quadrotor_heartbeat(bool armed, uint32_t custom_mode, MavState state) 
                           kModeFlagManualInputEnabled | (armed ? kModeFlagSafetyArmed : 0));
   h.system_status = (uint8_t)state;
   return h;
+}
+
+MavState mav_state(const CraftStatus& c) {
+  if (!c.gyro_calibrated) return MavState::kBoot;
+  if (c.failsafe) return MavState::kCritical;
+  return c.armed ? MavState::kActive : MavState::kStandby;
+}
+
+namespace {
+
+// quad::SensorBit to MAV_SYS_STATUS_SENSOR.
+uint32_t sensor_bits(uint8_t quad_bits) {
+  uint32_t m = 0;
+  if (quad_bits & quad::kSensorAccel) m |= kSensor3dAccel;
+  if (quad_bits & quad::kSensorGyro) m |= kSensor3dGyro;
+  if (quad_bits & quad::kSensorMag) m |= kSensor3dMag;
+  if (quad_bits & quad::kSensorBaro) m |= kSensorAbsolutePressure;
+  if (quad_bits & quad::kSensorGps) m |= kSensorGps;
+  return m;
+}
+
+}  // namespace
+
+SysStatus sys_status(const CraftStatus& c) {
+  SysStatus m = {};
+  const uint32_t always = kSensorMotorOutputs | kSensorRcReceiver | kSensorAhrs | kSensorBattery;
+  m.sensors_present = sensor_bits(c.sensors_present) | always;
+  m.sensors_enabled = m.sensors_present;
+  m.sensors_health = sensor_bits(c.sensors_healthy & c.sensors_present) | kSensorMotorOutputs |
+                     kSensorBattery | (c.rc_link ? kSensorRcReceiver : 0) |
+                     (c.gyro_calibrated ? kSensorAhrs : 0);
+  m.load_permille = c.load_permille > 1000 ? (uint16_t)1000 : c.load_permille;
+  const float mv = c.battery_v * 1000.0f;
+  m.voltage_battery_mv = mv <= 0.0f ? (uint16_t)0 : mv >= 65534.0f ? (uint16_t)65534 : (uint16_t)(mv + 0.5f);
+  m.current_battery_ca = -1;  // no current sensor on this craft
+  m.errors_comm = c.errors_comm;
+  m.battery_remaining_pct = c.battery_remaining_pct;
+  return m;
 }
 
 uint8_t encode(Sender& s, const Heartbeat& m, uint8_t* frame) {

@@ -316,6 +316,34 @@ class VersionPolicy {
   uint8_t v1_in_a_row_ = 0;
 };
 
+// ---- the craft in MAVLink's words ----------------------------------------------------------------
+// MAV_SYS_STATUS_SENSOR bits (common.xml).
+constexpr uint32_t kSensor3dGyro = 1UL << 0;
+constexpr uint32_t kSensor3dAccel = 1UL << 1;
+constexpr uint32_t kSensor3dMag = 1UL << 2;
+constexpr uint32_t kSensorAbsolutePressure = 1UL << 3;
+constexpr uint32_t kSensorGps = 1UL << 5;
+constexpr uint32_t kSensorMotorOutputs = 1UL << 15;
+constexpr uint32_t kSensorRcReceiver = 1UL << 16;
+constexpr uint32_t kSensorAhrs = 1UL << 21;
+constexpr uint32_t kSensorBattery = 1UL << 25;
+
+struct CraftStatus {
+  bool armed;
+  bool failsafe;             // a failsafe flies the craft (hold or descend)
+  bool gyro_calibrated;      // false: still calibrating at start-up
+  bool rc_link;
+  uint8_t sensors_present;   // quad::SensorBit: found at start-up
+  uint8_t sensors_healthy;   // quad::SensorBit: answering now
+  uint16_t load_permille;    // main loop busy time / period
+  float battery_v;
+  int8_t battery_remaining_pct;  // -1: not estimated
+  uint16_t errors_comm;      // receive frames dropped on this link
+};
+// BOOT while the gyro calibrates, CRITICAL in a failsafe, ACTIVE armed, STANDBY otherwise.
+MavState mav_state(const CraftStatus& c);
+SysStatus sys_status(const CraftStatus& c);
+
 // ---- streams and the byte budget -----------------------------------------------------------------
 // A serial link at `baud` (8N1) carries baud / 10 bytes a second. Streams get kStreamSharePct of
 // that, the rest stays free for replies (PARAM_VALUE, COMMAND_ACK, STATUSTEXT). Essential streams

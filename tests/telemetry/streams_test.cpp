@@ -113,3 +113,29 @@ TEST(TelemetryStreams, AdmitFrameCountsSentAndDropped) {
   EXPECT_EQ(st.frames, 1);
   EXPECT_EQ(st.dropped, 1);
 }
+
+TEST(TelemetryCraft, StateAndSensorBits) {
+  CraftStatus c = {};
+  c.sensors_present = 0x0F;   // accel, gyro, mag, baro; no GPS
+  c.sensors_healthy = 0x1D;   // gyro lost; GPS "healthy" but not present
+  c.battery_v = 11.4321f;
+  c.battery_remaining_pct = 63;
+  c.load_permille = 1200;
+  EXPECT_EQ(mav_state(c), MavState::kBoot);
+  c.gyro_calibrated = true;
+  EXPECT_EQ(mav_state(c), MavState::kStandby);
+  c.armed = true;
+  EXPECT_EQ(mav_state(c), MavState::kActive);
+  c.failsafe = true;
+  EXPECT_EQ(mav_state(c), MavState::kCritical);
+  const SysStatus s = sys_status(c);
+  EXPECT_EQ(s.sensors_present & 0x2F, kSensor3dAccel | kSensor3dGyro | kSensor3dMag | kSensorAbsolutePressure);
+  EXPECT_EQ(s.sensors_health & kSensor3dGyro, 0u);
+  EXPECT_EQ(s.sensors_health & kSensorGps, 0u);
+  EXPECT_EQ(s.sensors_health & kSensorRcReceiver, 0u);  // no link
+  EXPECT_NE(s.sensors_health & kSensorAhrs, 0u);
+  EXPECT_EQ(s.voltage_battery_mv, 11432);
+  EXPECT_EQ(s.load_permille, 1000);
+  EXPECT_EQ(s.battery_remaining_pct, 63);
+  EXPECT_EQ(s.current_battery_ca, -1);
+}
