@@ -16,6 +16,7 @@
 #include "log_task.h"
 #include "report.h"
 #include "scheduler.h"
+#include "telemetry_task.h"
 
 #ifndef QUAD_VERSION
 #define QUAD_VERSION "unknown"
@@ -51,6 +52,7 @@ const char kNameLog[] PROGMEM = "log";
 const char kNameNav[] PROGMEM = "nav";
 const char kNameLed[] PROGMEM = "led";
 const char kNameBattery[] PROGMEM = "battery";
+const char kNameTelemetry[] PROGMEM = "telemetry";
 const char kNameReportFlight[] PROGMEM = "report-flight";
 const char kNameReportSafety[] PROGMEM = "report-safety";
 const char kNameReportLoop[] PROGMEM = "report-loop";
@@ -65,6 +67,7 @@ const sched::TaskSpec kTasks[] = {
     {flight::nav_task, config::kNavHz, 3000, kNameNav},
     {flight::led_task, 10, 100, kNameLed},
     {flight::battery_task, config::kBatteryHz, 300, kNameBattery},  // 213 us worst in quad-sitl
+    {telemetry_task::run, config::kLoopHz, 1000, kNameTelemetry},  // MAVLink on USART1
     // Three lines on consecutive ticks (the scheduler staggers equal rates by table position), so
     // each fits the console's 128-byte ring.
     {task_report_flight, config::kReportHz, 4000, kNameReportFlight},
@@ -104,6 +107,7 @@ void setup() {
   hal::gpio::set_mode(config::kLedPin, hal::gpio::Mode::kOutput);
   hal::uart::open(config::kConsolePort, config::kConsoleBaud, &g_console_rx, &g_console_tx);
   hal::uart::open(config::kGpsPort, config::kGpsBaud, &g_gps_rx, &g_gps_tx);
+  telemetry_task::open_port();
   hal::pulse_capture::init();
   hal::system::interrupts_enable();
 
@@ -120,6 +124,7 @@ void setup() {
   g_now_ms = 0;
   g_loop_health.reset();
   g_loop_stats.reset();
+  telemetry_task::init();  // plans the streams from the loop clock just reset
   hal::system::watchdog_enable(config::kWatchdog);
   hal::clock::start_tick(config::kLoopPeriodTicks);
 }
@@ -138,5 +143,6 @@ void run_iteration() {
 
 const sched::LoopStats& loop_stats() { return g_loop_stats; }
 const sched::Scheduler& scheduler() { return g_scheduler; }
+uint32_t now_ms() { return g_now_ms; }
 
 }  // namespace app

@@ -17,6 +17,7 @@ void setup();
 void run_iteration();
 
 const sched::LoopStats& loop_stats();
+uint32_t now_ms();  // the loop's millisecond clock (advanced per tick)
 const sched::Scheduler& scheduler();
 
 }  // namespace app

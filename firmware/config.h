@@ -56,6 +56,18 @@ constexpr uint32_t kConsoleBaud = 115200;
 constexpr uint8_t kConsoleRxBytes = 32;
 constexpr uint8_t kConsoleTxBytes = 128;
 
+// ---- telemetry (USART1, the XBee; MAVLink: libs/telemetry, docs/telemetry.md) ------------------
+constexpr hal::uart::Port kTelemetryPort = hal::uart::Port::kUsart1;
+// The XBee Pro 900 ships at 9600; 57600 is the ground stations' usual rate. The streams are
+// planned from this value (telemetry::StreamScheduler), so a slower radio only slows them.
+constexpr uint32_t kTelemetryBaud = 57600;
+constexpr uint8_t kTelemetryRxBytes = 64;   // 57.6 bytes arrive per loop at 57600
+// One frame goes out per iteration at most, and 57600 baud drains 57.6 bytes per iteration, so
+// a ring holding the longest streamed frame (SYS_STATUS, 55) suffices; RAM is the scarce part.
+constexpr uint8_t kTelemetryTxBytes = 64;
+constexpr uint8_t kTelemetryBytesPerLoop = 64;  // bound on parser work per iteration
+constexpr uint8_t kTelemetrySystemId = 1;
+
 // ---- GPS (USART2, GlobalSat EM-406a, NMEA 0183) ----------------------------------------------
 constexpr hal::uart::Port kGpsPort = hal::uart::Port::kUsart2;
 constexpr uint32_t kGpsBaud = 4800;   // 480 bytes/s (the paper's "4800 bytes/s" is baud)
