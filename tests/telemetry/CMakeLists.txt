@@ -29,3 +29,17 @@ if(NOT QUAD_TARGET_AVR)
   endif()
   set_tests_properties(telemetry.crosscheck_node_mavlink PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 60)
 endif()
+
+# The link end to end: the AVR image in quad-sitl, USART1 bridged to UDP, node-mavlink listening.
+if(NOT QUAD_TARGET_AVR)
+  set(_elf "${CMAKE_BINARY_DIR}/../avr/firmware/quadfc.elf")
+  if(QUAD_NODE)
+    add_test(NAME telemetry.sitl_link_node_mavlink
+      COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/sitl_link_check.sh $<TARGET_FILE:quad-sitl> ${_elf}
+              ${PROJECT_SOURCE_DIR}/tests/tools/sitl/scenarios/hover.txt ${QUAD_NODE})
+  else()
+    add_test(NAME telemetry.sitl_link_node_mavlink
+      COMMAND sh -c "echo 'SKIP: node not found (tools/install-deps installs nodejs and npm)'; exit 77")
+  endif()
+  set_tests_properties(telemetry.sitl_link_node_mavlink PROPERTIES LABELS "sitl" SKIP_RETURN_CODE 77 TIMEOUT 60)
+endif()
