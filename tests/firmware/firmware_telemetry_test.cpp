@@ -57,6 +57,16 @@ std::vector<Seen> frames_of(const std::string& wire, bool* all_good) {
   return out;
 }
 
+// base_mode and system_status of the last HEARTBEAT among the frames.
+void last_heartbeat(const std::vector<Seen>& frames, uint8_t* base_mode, uint8_t* state) {
+  for (const Seen& s : frames) {
+    if (s.id == telemetry::msg::kHeartbeat) {
+      *base_mode = s.payload[6];
+      *state = s.payload[7];
+    }
+  }
+}
+
 std::map<uint32_t, int> count(const std::vector<Seen>& frames) {
   std::map<uint32_t, int> n;
   for (const Seen& s : frames) ++n[s.id];
@@ -92,12 +102,7 @@ TEST(FirmwareTelemetry, HeartbeatCarriesTheArmedFlag) {
   std::vector<Seen> frames = frames_of(hal::fake::uart_take_output(1), &good);
   ASSERT_TRUE(good);
   uint8_t base_mode = 0, state = 0;
-  for (const Seen& s : frames) {
-    if (s.id == telemetry::msg::kHeartbeat) {
-      base_mode = s.payload[6];
-      state = s.payload[7];
-    }
-  }
+  last_heartbeat(frames, &base_mode, &state);
   EXPECT_EQ(base_mode & telemetry::kModeFlagSafetyArmed, 0);
   EXPECT_EQ(state, (uint8_t)telemetry::MavState::kStandby);
   f.arm();
@@ -106,12 +111,7 @@ TEST(FirmwareTelemetry, HeartbeatCarriesTheArmedFlag) {
   f.run_s(1.5);
   frames = frames_of(hal::fake::uart_take_output(1), &good);
   ASSERT_TRUE(good);
-  for (const Seen& s : frames) {
-    if (s.id == telemetry::msg::kHeartbeat) {
-      base_mode = s.payload[6];
-      state = s.payload[7];
-    }
-  }
+  last_heartbeat(frames, &base_mode, &state);
   EXPECT_NE(base_mode & telemetry::kModeFlagSafetyArmed, 0);
   EXPECT_EQ(state, (uint8_t)telemetry::MavState::kActive);
 }
