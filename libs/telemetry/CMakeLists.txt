@@ -1,1 +1,1 @@
-quad_library(telemetry SOURCES framing.cpp messages.cpp streams.cpp DEPENDS quad_types hal_headers)
+quad_library(telemetry SOURCES framing.cpp messages.cpp mission.cpp streams.cpp DEPENDS quad_types hal_headers)

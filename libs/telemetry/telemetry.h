@@ -295,6 +295,60 @@ struct GcsHeartbeat {
   uint8_t type, autopilot, base_mode, system_status, mavlink_version;
   uint32_t custom_mode;
 };
+// The mission protocol (mavlink.io, mission microservice): MISSION_ITEM_INT, MISSION_COUNT,
+// MISSION_REQUEST_INT and MISSION_ACK go both ways (upload and download), the list and clear
+// requests come from the ground, MISSION_CURRENT and MISSION_ITEM_REACHED go to it.
+struct MissionCount {
+  uint8_t target_system, target_component;
+  uint16_t count;
+  uint8_t mission_type;  // MAV_MISSION_TYPE (0: mission)
+  uint32_t opaque_id;
+};
+struct MissionItemInt {
+  uint8_t target_system, target_component;
+  uint16_t seq;
+  uint8_t frame;          // MAV_FRAME
+  uint16_t command;       // MAV_CMD (16: NAV_WAYPOINT)
+  uint8_t current, autocontinue;
+  float param[4];         // param1..param4
+  int32_t x, y;           // latitude, longitude in 1e-7 degree (global frames)
+  float z;                // altitude, m
+  uint8_t mission_type;
+};
+struct MissionRequestInt {
+  uint8_t target_system, target_component;
+  uint16_t seq;
+  uint8_t mission_type;
+};
+struct MissionAck {
+  uint8_t target_system, target_component;
+  uint8_t type;           // MAV_MISSION_RESULT
+  uint8_t mission_type;
+  uint32_t opaque_id;
+};
+struct MissionRequestList { uint8_t target_system, target_component, mission_type; };
+struct MissionClearAll { uint8_t target_system, target_component, mission_type; };
+struct MissionCurrent {
+  uint16_t seq;
+  uint16_t total;         // extensions
+  uint8_t mission_state, mission_mode;
+  uint32_t mission_id, fence_id, rally_points_id;
+};
+struct MissionItemReached { uint16_t seq; };
+
+uint8_t encode(Sender& s, const MissionCount& m, uint8_t* frame);
+uint8_t encode(Sender& s, const MissionItemInt& m, uint8_t* frame);
+uint8_t encode(Sender& s, const MissionRequestInt& m, uint8_t* frame);
+uint8_t encode(Sender& s, const MissionAck& m, uint8_t* frame);
+uint8_t encode(Sender& s, const MissionCurrent& m, uint8_t* frame);
+uint8_t encode(Sender& s, const MissionItemReached& m, uint8_t* frame);
+bool decode(const Frame& f, MissionCount& m);
+bool decode(const Frame& f, MissionItemInt& m);
+bool decode(const Frame& f, MissionRequestInt& m);
+bool decode(const Frame& f, MissionAck& m);
+bool decode(const Frame& f, MissionRequestList& m);
+bool decode(const Frame& f, MissionClearAll& m);
+
 bool decode(const Frame& f, ParamRequestList& m);
 bool decode(const Frame& f, ParamRequestRead& m);
 bool decode(const Frame& f, ParamSet& m);

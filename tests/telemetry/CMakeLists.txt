@@ -4,7 +4,7 @@ quad_gtest(telemetry_test SOURCES telemetry_test.cpp streams_test.cpp LIBS telem
 # UB, and no frame handed out that an independent CRC over the fed bytes rejects.
 quad_fuzz(mavlink_parser_fuzz
   SOURCES parser_fuzz.cpp ${PROJECT_SOURCE_DIR}/libs/telemetry/framing.cpp
-          ${PROJECT_SOURCE_DIR}/libs/telemetry/messages.cpp
+          ${PROJECT_SOURCE_DIR}/libs/telemetry/messages.cpp ${PROJECT_SOURCE_DIR}/libs/telemetry/mission.cpp
   INCLUDES ${PROJECT_SOURCE_DIR}/libs/telemetry ${PROJECT_SOURCE_DIR}/libs/types ${PROJECT_SOURCE_DIR}/hal/include
   SECONDS 12
   CORPUS fuzz_corpus)

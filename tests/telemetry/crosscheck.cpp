@@ -157,6 +157,35 @@ void write_all(Out& o) {
   }
 }
 
+void write_mission(Out& o) {
+  MissionCount c = {1, 190, 3, 0, 0};
+  o.add("MISSION_COUNT", c, {{"target_system", c.target_system}, {"target_component", c.target_component},
+                             {"count", c.count}, {"mission_type", c.mission_type}, {"opaque_id", c.opaque_id}});
+  c = {255, 0, 65535, 2, 0xCAFEF00D};
+  o.add("MISSION_COUNT", c, {{"target_system", c.target_system}, {"target_component", c.target_component},
+                             {"count", c.count}, {"mission_type", c.mission_type}, {"opaque_id", c.opaque_id}});
+  const MissionItemInt i = {255, 190, 2, 6, 16, 1, 1, {0.5f, 2.0f, -1.0f, 1.5707964f},
+                            473977419, -1225319770, 12.25f, 0};
+  o.add("MISSION_ITEM_INT", i,
+        {{"target_system", i.target_system}, {"target_component", i.target_component}, {"seq", i.seq},
+         {"frame", i.frame}, {"command", i.command}, {"current", i.current},
+         {"autocontinue", i.autocontinue}, {"param1", i.param[0]}, {"param2", i.param[1]},
+         {"param3", i.param[2]}, {"param4", i.param[3]}, {"x", i.x}, {"y", i.y}, {"z", i.z},
+         {"mission_type", i.mission_type}});
+  const MissionRequestInt r = {255, 190, 513, 0};
+  o.add("MISSION_REQUEST_INT", r, {{"target_system", r.target_system}, {"target_component", r.target_component},
+                                   {"seq", r.seq}, {"mission_type", r.mission_type}});
+  const MissionAck a = {255, 190, 13, 1, 77};  // MAV_MISSION_INVALID_SEQUENCE
+  o.add("MISSION_ACK", a, {{"target_system", a.target_system}, {"target_component", a.target_component},
+                           {"type", a.type}, {"mission_type", a.mission_type}, {"opaque_id", a.opaque_id}});
+  const MissionCurrent cur = {2, 3, 3, 1, 12345, 0, 0};
+  o.add("MISSION_CURRENT", cur, {{"seq", cur.seq}, {"total", cur.total}, {"mission_state", cur.mission_state},
+                                 {"mission_mode", cur.mission_mode}, {"mission_id", cur.mission_id},
+                                 {"fence_id", 0}, {"rally_points_id", 0}});
+  const MissionItemReached reached = {1};
+  o.add("MISSION_ITEM_REACHED", reached, {{"seq", reached.seq}});
+}
+
 json decoded(const Frame& f) {
   json fields;
   const char* name = nullptr;
@@ -165,7 +194,40 @@ json decoded(const Frame& f) {
   ParamSet ps;
   CommandLong cl;
   GcsHeartbeat hb;
-  if (decode(f, prl)) {
+  MissionCount mc;
+  MissionItemInt mi;
+  MissionRequestInt mr;
+  MissionAck ma;
+  MissionRequestList ml;
+  MissionClearAll mca;
+  if (decode(f, mc)) {
+    name = "MISSION_COUNT";
+    fields = {{"target_system", mc.target_system}, {"target_component", mc.target_component},
+              {"count", mc.count}, {"mission_type", mc.mission_type}, {"opaque_id", mc.opaque_id}};
+  } else if (decode(f, mi)) {
+    name = "MISSION_ITEM_INT";
+    fields = {{"target_system", mi.target_system}, {"target_component", mi.target_component}, {"seq", mi.seq},
+              {"frame", mi.frame}, {"command", mi.command}, {"current", mi.current},
+              {"autocontinue", mi.autocontinue}, {"x", mi.x}, {"y", mi.y}, {"z", mi.z},
+              {"mission_type", mi.mission_type}};
+    for (int i = 0; i < 4; ++i) fields["param" + std::to_string(i + 1)] = mi.param[i];
+  } else if (decode(f, mr)) {
+    name = "MISSION_REQUEST_INT";
+    fields = {{"target_system", mr.target_system}, {"target_component", mr.target_component},
+              {"seq", mr.seq}, {"mission_type", mr.mission_type}};
+  } else if (decode(f, ma)) {
+    name = "MISSION_ACK";
+    fields = {{"target_system", ma.target_system}, {"target_component", ma.target_component},
+              {"type", ma.type}, {"mission_type", ma.mission_type}, {"opaque_id", ma.opaque_id}};
+  } else if (decode(f, ml)) {
+    name = "MISSION_REQUEST_LIST";
+    fields = {{"target_system", ml.target_system}, {"target_component", ml.target_component},
+              {"mission_type", ml.mission_type}};
+  } else if (decode(f, mca)) {
+    name = "MISSION_CLEAR_ALL";
+    fields = {{"target_system", mca.target_system}, {"target_component", mca.target_component},
+              {"mission_type", mca.mission_type}};
+  } else if (decode(f, prl)) {
     name = "PARAM_REQUEST_LIST";
     fields = {{"target_system", prl.target_system}, {"target_component", prl.target_component}};
   } else if (decode(f, prr)) {
@@ -224,10 +286,12 @@ int main(int argc, char** argv) {
     o.sender.component_id = 1;
     o.sender.sequence = 250;  // wraps during the run
     write_all(o);
+    write_mission(o);
     o.sender.version = Version::kV1;
     o.sender.system_id = 7;
     o.sender.component_id = 191;
     write_all(o);
+    write_mission(o);
     std::ofstream out(argv[2], std::ios::binary);
     out.write((const char*)o.bytes.data(), (std::streamsize)o.bytes.size());
     if (!out) {

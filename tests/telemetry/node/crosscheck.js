@@ -147,6 +147,19 @@ async function checkOurParser() {
     [1, message('PARAM_SET', { targetSystem: 1, targetComponent: 1, paramId: 'YAW_KP', paramValue: -3.5, paramType: 9 })],
     [1, message('COMMAND_LONG', { targetSystem: 1, targetComponent: 1, command: 400, confirmation: 2,
                                   _param1: 0, _param2: 0, _param3: 0, _param4: 0, _param5: 0, _param6: 0, _param7: 0 })],
+    [2, message('MISSION_COUNT', { targetSystem: 1, targetComponent: 1, count: 3, missionType: 0, opaqueId: 0 })],
+    [1, message('MISSION_COUNT', { targetSystem: 1, targetComponent: 1, count: 65535, missionType: 0, opaqueId: 0 })],
+    [2, message('MISSION_ITEM_INT', { targetSystem: 1, targetComponent: 1, seq: 2, frame: 6, command: 16,
+                                      current: 0, autocontinue: 1, param1: 0.5, param2: 2, param3: 0,
+                                      param4: -1.25, x: -338688000, y: 1512093000, z: 25.5, missionType: 0 })],
+    [1, message('MISSION_ITEM_INT', { targetSystem: 1, targetComponent: 1, seq: 0, frame: 3, command: 16,
+                                      current: 1, autocontinue: 1, param1: 0, param2: 0, param3: 0,
+                                      param4: 0, x: 473977419, y: -1225319770, z: 10, missionType: 0 })],
+    [2, message('MISSION_REQUEST_INT', { targetSystem: 1, targetComponent: 1, seq: 1, missionType: 0 })],
+    [2, message('MISSION_ACK', { targetSystem: 1, targetComponent: 1, type: 0, missionType: 0, opaqueId: 0 })],
+    [2, message('MISSION_ACK', { targetSystem: 1, targetComponent: 1, type: 13, missionType: 2, opaqueId: 0xDEADBEEF })],
+    [2, message('MISSION_REQUEST_LIST', { targetSystem: 1, targetComponent: 1, missionType: 0 })],
+    [2, message('MISSION_CLEAR_ALL', { targetSystem: 1, targetComponent: 1, missionType: 1 })],
     [2, message('SYSTEM_TIME', { timeUnixUsec: 1700000000000000n, timeBootMs: 5 }), 'unknown'],
     [2, message('PARAM_SET', { targetSystem: 1, targetComponent: 1, paramId: 'SIGNED', paramValue: 1, paramType: 9 }), 'signed'],
     [2, message('PARAM_SET', { targetSystem: 1, targetComponent: 1, paramId: 'CORRUPT', paramValue: 1, paramType: 9 }), 'corrupt'],
@@ -181,7 +194,7 @@ async function checkOurParser() {
            got.sysid === 255 && got.compid === 190, `${where}: header ${JSON.stringify(got)}`);
     if (!got.fields) continue;
     for (const f of clazz.FIELDS) {
-      const key = f.source.startsWith('param') && /^param[1-7]$/.test(f.source) ? f.source : f.source;
+      const key = f.source;
       let w = want.m[f.name];
       if (f.type === 'float') w = Math.fround(w);
       if (f.type.startsWith('char')) w = String(w).slice(0, f.length);
