@@ -22,6 +22,7 @@ telemetry::Parser g_parser;
 telemetry::VersionPolicy g_version;
 telemetry::StreamScheduler g_streams;
 telemetry::TxStats g_tx_stats;
+telemetry::Notices g_notices;
 
 constexpr uint8_t frame_bytes(uint8_t payload) {
   return (uint8_t)(telemetry::kHeaderBytesV2 + payload + telemetry::kChecksumBytes);
@@ -76,6 +77,41 @@ uint8_t encode_stream(uint8_t stream, uint8_t* frame) {
   }
 }
 
+// The pending arming refusal or failsafe as a STATUSTEXT, if it fits whole now; true if sent.
+bool send_notice() {
+  if (!g_notices.refusal_pending() && !g_notices.failsafe_pending()) return false;
+  telemetry::TextBuilder t;
+  telemetry::Statustext m = {};
+  const bool refusal = g_notices.refusal_pending();
+  if (refusal) {
+    m.severity = telemetry::Severity::kWarning;
+    t.add(PSTR("PREARM:"), true);
+    for (uint32_t bit = 1; bit; bit <<= 1) {
+      if (!(g_notices.refusal_bits() & bit)) continue;
+      t.add(PSTR(" "), true);
+      t.add(safety::refusal_name(bit), true);
+    }
+  } else {
+    m.severity = telemetry::Severity::kCritical;
+    t.add(PSTR("FAILSAFE: "), true);
+    t.add(safety::reason_name((safety::Reason)g_notices.failsafe_reason()), true);
+  }
+  m.text = t.text();
+  uint8_t frame[telemetry::kMaxFrameBytes];
+  telemetry::Sender trial = g_sender;  // the sequence advances only if the frame goes out
+  const uint8_t n = telemetry::encode(trial, m, frame);
+  if (n > hal::uart::tx_space(config::kTelemetryPort)) return false;  // stays pending
+  g_sender = trial;
+  ++g_tx_stats.frames;
+  hal::uart::write(config::kTelemetryPort, frame, n);
+  if (refusal) {
+    g_notices.refusal_sent();
+  } else {
+    g_notices.failsafe_sent();
+  }
+  return true;
+}
+
 }  // namespace
 
 void open_port() {
@@ -89,6 +125,7 @@ void init() {
   g_version = telemetry::VersionPolicy();
   g_sender.sequence = 0;
   g_tx_stats = telemetry::TxStats();
+  g_notices = telemetry::Notices();
   if (!g_streams.plan(config::kTelemetryBaud, kStreams, sizeof(kStreams) / sizeof(kStreams[0]), app::now_ms())) {
     console::text_P(PSTR("telemetry: link too slow for the heartbeat, streams off\r\n"));
   }
@@ -101,6 +138,9 @@ void run() {
     if (g_parser.feed((uint8_t)c)) g_version.on_frame(g_parser.frame().version);
   }
   g_sender.version = g_version.version();
+  const flight::Status status = flight::status();
+  g_notices.observe(status.last_refusal, (uint8_t)status.failsafe_reason);
+  if (send_notice()) return;  // one frame per iteration
   const uint8_t stream = g_streams.next(app::now_ms(), hal::uart::tx_space(config::kTelemetryPort));
   if (stream == telemetry::StreamScheduler::kNone) return;
   uint8_t frame[telemetry::kMaxFrameBytes];

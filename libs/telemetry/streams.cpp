@@ -1,4 +1,5 @@
 // streams.cpp - stream periods from the link's byte budget, and which stream goes next.
+#include "hal/progmem.h"
 #include "telemetry.h"
 
 namespace telemetry {
@@ -79,6 +80,26 @@ uint8_t StreamScheduler::next(uint32_t now_ms, uint8_t tx_space) {
   due_ms_[best] += period_ms_[best];
   if (reached(now_ms, due_ms_[best])) due_ms_[best] = now_ms + period_ms_[best];
   return best;
+}
+
+void TextBuilder::add(const char* s, bool in_flash) {
+  for (;; ++s) {
+    const char c = in_flash ? (char)pgm_read_byte(s) : *s;
+    if (c == '\0' || length_ >= kStatustextChars) break;
+    text_[length_++] = c;
+  }
+  text_[length_] = '\0';
+}
+
+void Notices::observe(uint32_t refusal_bits, uint8_t failsafe_reason) {
+  if (refusal_bits != refusal_) {
+    refusal_ = refusal_bits;
+    refusal_pending_ = refusal_bits != 0;
+  }
+  if (failsafe_reason != failsafe_) {
+    failsafe_ = failsafe_reason;
+    failsafe_pending_ = failsafe_reason != 0;
+  }
 }
 
 bool admit_frame(TxStats& stats, uint8_t frame_bytes, uint8_t tx_space) {

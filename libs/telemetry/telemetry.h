@@ -398,6 +398,42 @@ struct CraftStatus {
 MavState mav_state(const CraftStatus& c);
 SysStatus sys_status(const CraftStatus& c);
 
+// ---- STATUSTEXT notices ---------------------------------------------------------------------------
+// A STATUSTEXT's text put together from pieces (names of refusal reasons in program memory on
+// the AVR), cut at kStatustextChars.
+class TextBuilder {
+ public:
+  TextBuilder() { text_[0] = '\0'; }
+  void add(const char* s, bool in_flash);
+  const char* text() const { return text_; }
+  uint8_t length() const { return length_; }
+
+ private:
+  char text_[kStatustextChars + 1];
+  uint8_t length_ = 0;
+};
+
+// What the ground station should be told: an arming refusal when the refusal bits change to a
+// new non-zero value, a failsafe when its reason changes to a new non-zero one. A notice stays
+// pending until sent (a full ring delays it, never loses it); a newer one of the same kind
+// replaces it.
+class Notices {
+ public:
+  void observe(uint32_t refusal_bits, uint8_t failsafe_reason);
+  bool refusal_pending() const { return refusal_pending_; }
+  bool failsafe_pending() const { return failsafe_pending_; }
+  uint32_t refusal_bits() const { return refusal_; }
+  uint8_t failsafe_reason() const { return failsafe_; }
+  void refusal_sent() { refusal_pending_ = false; }
+  void failsafe_sent() { failsafe_pending_ = false; }
+
+ private:
+  uint32_t refusal_ = 0;
+  uint8_t failsafe_ = 0;
+  bool refusal_pending_ = false;
+  bool failsafe_pending_ = false;
+};
+
 // ---- streams and the byte budget -----------------------------------------------------------------
 // A serial link at `baud` (8N1) carries baud / 10 bytes a second. Streams get kStreamSharePct of
 // that, the rest stays free for replies (PARAM_VALUE, COMMAND_ACK, STATUSTEXT). Essential streams

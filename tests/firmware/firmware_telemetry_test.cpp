@@ -154,3 +154,50 @@ TEST(FirmwareTelemetry, FollowsAGroundStationThatSpeaksOnlyMavlink1) {
   ASSERT_FALSE(frames.empty());
   for (const Seen& s : frames) EXPECT_EQ(s.version, 1);
 }
+
+TEST(FirmwareTelemetry, ArmingRefusalIsToldInAStatustext) {
+  field::Field f;
+  f.power_up();
+  f.run_s(5.0);
+  hal::fake::uart_take_output(1);
+  f.rc[0] = 1600;  // throttle up
+  f.arm();
+  f.run_s(1.1);
+  ASSERT_EQ(f.state(), safety::State::kDisarmed);
+  bool good = false;
+  const std::vector<Seen> frames = frames_of(hal::fake::uart_take_output(1), &good);
+  EXPECT_TRUE(good);
+  int texts = 0;
+  for (const Seen& s : frames) {
+    if (s.id != telemetry::msg::kStatustext) continue;
+    ++texts;
+    EXPECT_EQ(s.payload[0], (uint8_t)telemetry::Severity::kWarning);
+    const std::string text(s.payload.begin() + 1, s.payload.end());
+    EXPECT_NE(text.find("PREARM:"), std::string::npos) << text;
+    EXPECT_NE(text.find("throttle-not-low"), std::string::npos) << text;
+  }
+  EXPECT_EQ(texts, 1);
+}
+
+TEST(FirmwareTelemetry, FailsafeIsToldInAStatustext) {
+  field::Field f;
+  f.boot_and_arm();
+  f.rc[0] = 1700;
+  f.run_s(1.0);
+  hal::fake::uart_take_output(1);
+  f.transmitter_on = false;
+  f.run_s(0.5);
+  ASSERT_EQ(f.state(), safety::State::kFailsafeHold);
+  bool good = false;
+  const std::vector<Seen> frames = frames_of(hal::fake::uart_take_output(1), &good);
+  EXPECT_TRUE(good);
+  int texts = 0;
+  for (const Seen& s : frames) {
+    if (s.id != telemetry::msg::kStatustext) continue;
+    ++texts;
+    EXPECT_EQ(s.payload[0], (uint8_t)telemetry::Severity::kCritical);
+    const std::string text(s.payload.begin() + 1, s.payload.end());
+    EXPECT_EQ(text.find("FAILSAFE: rc-link-lost"), 0u) << text;
+  }
+  EXPECT_EQ(texts, 1);
+}

@@ -2,6 +2,8 @@
 // whose transmit ring drains at the baud rate.
 #include <gtest/gtest.h>
 
+#include <string.h>
+
 #include "telemetry.h"
 
 using namespace telemetry;
@@ -138,4 +140,41 @@ TEST(TelemetryCraft, StateAndSensorBits) {
   EXPECT_EQ(s.load_permille, 1000);
   EXPECT_EQ(s.battery_remaining_pct, 63);
   EXPECT_EQ(s.current_battery_ca, -1);
+}
+
+TEST(TelemetryNotices, TextBuilderCutsAtFiftyCharacters) {
+  TextBuilder t;
+  t.add("PREARM:", false);
+  t.add(" throttle-not-low", false);
+  EXPECT_STREQ(t.text(), "PREARM: throttle-not-low");
+  for (int i = 0; i < 10; ++i) t.add(" gyro-calibrating", false);
+  EXPECT_EQ(t.length(), kStatustextChars);
+  EXPECT_EQ(strlen(t.text()), (size_t)kStatustextChars);
+}
+
+TEST(TelemetryNotices, NewRefusalsAndFailsafesArePendingUntilSent) {
+  Notices n;
+  n.observe(0, 0);
+  EXPECT_FALSE(n.refusal_pending());
+  n.observe(0x8, 0);
+  EXPECT_TRUE(n.refusal_pending());
+  EXPECT_EQ(n.refusal_bits(), 0x8u);
+  n.observe(0x8, 0);          // the same refusal, still pending until sent
+  EXPECT_TRUE(n.refusal_pending());
+  n.refusal_sent();
+  n.observe(0x8, 0);
+  EXPECT_FALSE(n.refusal_pending());
+  n.observe(0x18, 0);         // another one
+  EXPECT_TRUE(n.refusal_pending());
+  n.observe(0, 0);            // cleared before it went out: nothing to say
+  EXPECT_FALSE(n.refusal_pending());
+  n.observe(0, 3);
+  EXPECT_TRUE(n.failsafe_pending());
+  EXPECT_EQ(n.failsafe_reason(), 3);
+  n.failsafe_sent();
+  n.observe(0, 3);
+  EXPECT_FALSE(n.failsafe_pending());
+  n.observe(0, 0);
+  n.observe(0, 3);            // a second failsafe of the same kind is news
+  EXPECT_TRUE(n.failsafe_pending());
 }
