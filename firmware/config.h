@@ -67,6 +67,8 @@ constexpr uint8_t kTelemetryRxBytes = 64;   // 57.6 bytes arrive per loop at 576
 constexpr uint8_t kTelemetryTxBytes = 64;
 constexpr uint8_t kTelemetryBytesPerLoop = 64;  // bound on parser work per iteration
 constexpr uint8_t kTelemetrySystemId = 1;
+constexpr uint16_t kTelemetryNoticeHz = 10;  // arming refusals and failsafes looked at (STATUSTEXT)
+static_assert(kLoopHz % kTelemetryNoticeHz == 0, "the notice rate divides the loop rate");
 
 // ---- GPS (USART2, GlobalSat EM-406a, NMEA 0183) ----------------------------------------------
 constexpr hal::uart::Port kGpsPort = hal::uart::Port::kUsart2;

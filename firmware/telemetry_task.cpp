@@ -23,6 +23,7 @@ telemetry::VersionPolicy g_version;
 telemetry::StreamScheduler g_streams;
 telemetry::TxStats g_tx_stats;
 telemetry::Notices g_notices;
+uint8_t g_notice_ticks;
 
 constexpr uint8_t frame_bytes(uint8_t payload) {
   return (uint8_t)(telemetry::kHeaderBytesV2 + payload + telemetry::kChecksumBytes);
@@ -126,6 +127,7 @@ void init() {
   g_sender.sequence = 0;
   g_tx_stats = telemetry::TxStats();
   g_notices = telemetry::Notices();
+  g_notice_ticks = 0;
   if (!g_streams.plan(config::kTelemetryBaud, kStreams, sizeof(kStreams) / sizeof(kStreams[0]), app::now_ms())) {
     console::text_P(PSTR("telemetry: link too slow for the heartbeat, streams off\r\n"));
   }
@@ -138,8 +140,12 @@ void run() {
     if (g_parser.feed((uint8_t)c)) g_version.on_frame(g_parser.frame().version);
   }
   g_sender.version = g_version.version();
-  const flight::Status status = flight::status();
-  g_notices.observe(status.last_refusal, (uint8_t)status.failsafe_reason);
+  // flight::status() costs ~80 us: refusals and failsafes are looked at kTelemetryNoticeHz.
+  if (++g_notice_ticks >= config::kLoopHz / config::kTelemetryNoticeHz) {
+    g_notice_ticks = 0;
+    const flight::Status status = flight::status();
+    g_notices.observe(status.last_refusal, (uint8_t)status.failsafe_reason);
+  }
   if (send_notice()) return;  // one frame per iteration
   const uint8_t stream = g_streams.next(app::now_ms(), hal::uart::tx_space(config::kTelemetryPort));
   if (stream == telemetry::StreamScheduler::kNone) return;
