@@ -67,6 +67,22 @@ void last_heartbeat(const std::vector<Seen>& frames, uint8_t* base_mode, uint8_t
   }
 }
 
+struct Text {
+  uint8_t severity;
+  std::string text;
+};
+// The STATUSTEXTs in what USART1 sent since the last take; every byte must be in a good frame.
+std::vector<Text> statustexts_sent() {
+  bool good = false;
+  const std::vector<Seen> frames = frames_of(hal::fake::uart_take_output(1), &good);
+  EXPECT_TRUE(good);
+  std::vector<Text> out;
+  for (const Seen& s : frames) {
+    if (s.id == telemetry::msg::kStatustext) out.push_back({s.payload[0], std::string(s.payload.begin() + 1, s.payload.end())});
+  }
+  return out;
+}
+
 std::map<uint32_t, int> count(const std::vector<Seen>& frames) {
   std::map<uint32_t, int> n;
   for (const Seen& s : frames) ++n[s.id];
@@ -164,19 +180,11 @@ TEST(FirmwareTelemetry, ArmingRefusalIsToldInAStatustext) {
   f.arm();
   f.run_s(1.1);
   ASSERT_EQ(f.state(), safety::State::kDisarmed);
-  bool good = false;
-  const std::vector<Seen> frames = frames_of(hal::fake::uart_take_output(1), &good);
-  EXPECT_TRUE(good);
-  int texts = 0;
-  for (const Seen& s : frames) {
-    if (s.id != telemetry::msg::kStatustext) continue;
-    ++texts;
-    EXPECT_EQ(s.payload[0], (uint8_t)telemetry::Severity::kWarning);
-    const std::string text(s.payload.begin() + 1, s.payload.end());
-    EXPECT_NE(text.find("PREARM:"), std::string::npos) << text;
-    EXPECT_NE(text.find("throttle-not-low"), std::string::npos) << text;
-  }
-  EXPECT_EQ(texts, 1);
+  const std::vector<Text> texts = statustexts_sent();
+  ASSERT_EQ(texts.size(), 1u);
+  EXPECT_EQ(texts[0].severity, (uint8_t)telemetry::Severity::kWarning);
+  EXPECT_NE(texts[0].text.find("PREARM:"), std::string::npos) << texts[0].text;
+  EXPECT_NE(texts[0].text.find("throttle-not-low"), std::string::npos) << texts[0].text;
 }
 
 TEST(FirmwareTelemetry, FailsafeIsToldInAStatustext) {
@@ -188,16 +196,8 @@ TEST(FirmwareTelemetry, FailsafeIsToldInAStatustext) {
   f.transmitter_on = false;
   f.run_s(0.5);
   ASSERT_EQ(f.state(), safety::State::kFailsafeHold);
-  bool good = false;
-  const std::vector<Seen> frames = frames_of(hal::fake::uart_take_output(1), &good);
-  EXPECT_TRUE(good);
-  int texts = 0;
-  for (const Seen& s : frames) {
-    if (s.id != telemetry::msg::kStatustext) continue;
-    ++texts;
-    EXPECT_EQ(s.payload[0], (uint8_t)telemetry::Severity::kCritical);
-    const std::string text(s.payload.begin() + 1, s.payload.end());
-    EXPECT_EQ(text.find("FAILSAFE: rc-link-lost"), 0u) << text;
-  }
-  EXPECT_EQ(texts, 1);
+  const std::vector<Text> texts = statustexts_sent();
+  ASSERT_EQ(texts.size(), 1u);
+  EXPECT_EQ(texts[0].severity, (uint8_t)telemetry::Severity::kCritical);
+  EXPECT_EQ(texts[0].text.find("FAILSAFE: rc-link-lost"), 0u) << texts[0].text;
 }
