@@ -25,8 +25,10 @@ include(${CMAKE_CURRENT_LIST_DIR}/cmake/QuadBoard.cmake)
 # Link-time optimisation (-flto): 4.3 KB smaller image, the loop ~8 % faster (README). The
 # benchmark image is built the same way, so quad-bench measures the code as it is flown. Fat
 # objects keep ordinary code next to the bytecode (a link without -flto still works); archives
-# go through the gcc-ar wrappers, which index the LTO symbols.
-set(_quad_avr_common "-mmcu=${QUAD_MCU} -ffunction-sections -fdata-sections -flto -ffat-lto-objects")
+# go through the gcc-ar wrappers, which index the LTO symbols. -fno-tree-switch-conversion: gcc
+# turns switches into lookup tables (CSWTCH) that avr-gcc places in .data, i.e. in SRAM; as
+# code they cost 700 bytes of flash and save 168 bytes of RAM (measured on quadfc).
+set(_quad_avr_common "-mmcu=${QUAD_MCU} -ffunction-sections -fdata-sections -flto -ffat-lto-objects -fno-tree-switch-conversion")
 set(CMAKE_AR ${AVR_GCC_AR} CACHE FILEPATH "archiver with the LTO plugin")
 set(CMAKE_RANLIB ${AVR_GCC_RANLIB} CACHE FILEPATH "ranlib with the LTO plugin")
 set(CMAKE_C_FLAGS_INIT "${_quad_avr_common}")
