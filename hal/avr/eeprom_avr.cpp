@@ -18,5 +18,7 @@ bool update(uint16_t address, const void* data, uint16_t length) {
   return true;
 }
 
+bool ready() { return eeprom_is_ready(); }
+
 }  // namespace eeprom
 }  // namespace hal

@@ -96,6 +96,10 @@ uint32_t watchdog_kicks();
 
 // ---- EEPROM --------------------------------------------------------------------------------
 uint32_t eeprom_byte_writes();  // cells actually written (update() skips equal ones)
+// The cells themselves, hal::eeprom::kSizeBytes of them: a test reads them, corrupts them or
+// carries them over a power_up() (reset() erases them to 0xFF). A written cell keeps
+// hal::eeprom::ready() false for kWriteTime_us of simulated time; update() waits it out.
+uint8_t* eeprom_cells();
 
 }  // namespace fake
 }  // namespace hal

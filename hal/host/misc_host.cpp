@@ -50,6 +50,7 @@ int8_t g_adc_started = -1;
 
 uint8_t g_eeprom[eeprom::kSizeBytes];
 uint32_t g_eeprom_writes = 0;
+uint64_t g_eeprom_busy_until_ticks = 0;  // simulated time the cell being written is done
 }  // namespace
 
 // ---- fakes ---------------------------------------------------------------------------------
@@ -107,6 +108,7 @@ void set_reset_cause(uint8_t mcusr) { g_reset_cause = mcusr; }
 bool watchdog_enabled() { return g_wdt_on; }
 uint32_t watchdog_kicks() { return g_wdt_kicks; }
 uint32_t eeprom_byte_writes() { return g_eeprom_writes; }
+uint8_t* eeprom_cells() { return g_eeprom; }
 
 namespace detail {
 void reset_spi() {
@@ -133,6 +135,7 @@ void reset_system() {
 void reset_eeprom() {
   memset(g_eeprom, 0xFF, sizeof g_eeprom);  // an erased EEPROM reads 0xFF
   g_eeprom_writes = 0;
+  g_eeprom_busy_until_ticks = 0;
 }
 }  // namespace detail
 }  // namespace fake
@@ -239,12 +242,17 @@ bool update(uint16_t address, const void* data, uint16_t length) {
   const uint8_t* src = (const uint8_t*)data;
   for (uint16_t i = 0; i < length; ++i) {
     if (g_eeprom[address + i] != src[i]) {
+      // As eeprom_update_block(): wait for the previous cell, then start this one.
+      const uint64_t now = fake::clock_total_ticks();
+      if (now < g_eeprom_busy_until_ticks) fake::clock_advance_ticks(g_eeprom_busy_until_ticks - now);
       g_eeprom[address + i] = src[i];
       ++g_eeprom_writes;
+      g_eeprom_busy_until_ticks = fake::clock_total_ticks() + (uint64_t)kWriteTime_us * clock::kTicksPerUs;
     }
   }
   return true;
 }
+bool ready() { return fake::clock_total_ticks() >= g_eeprom_busy_until_ticks; }
 }  // namespace eeprom
 
 // ---- ADC ----------------------------------------------------------------------------------

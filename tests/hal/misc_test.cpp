@@ -34,6 +34,46 @@ TEST_F(MiscTest, EepromUpdateWritesOnlyChangedCells) {
   EXPECT_EQ(hal::fake::eeprom_byte_writes() - after_first, 1u);
 }
 
+TEST_F(MiscTest, EepromWriteKeepsTheCellBusyForItsWriteTimeAsTheChipDoes) {
+  EXPECT_TRUE(hal::eeprom::ready());
+  const uint8_t a[2] = {7, 8};
+  uint64_t t0 = hal::fake::clock_total_ticks();
+  hal::eeprom::update(10, a, 1);
+  EXPECT_EQ(hal::fake::clock_total_ticks(), t0);  // the first byte starts at once
+  EXPECT_FALSE(hal::eeprom::ready());
+  hal::fake::clock_advance_us(hal::eeprom::kWriteTime_us - 1);
+  EXPECT_FALSE(hal::eeprom::ready());
+  hal::fake::clock_advance_us(1);
+  EXPECT_TRUE(hal::eeprom::ready());
+  // Two changed bytes: the second waits for the first, as eeprom_update_block() does.
+  t0 = hal::fake::clock_total_ticks();
+  const uint8_t b[2] = {1, 2};
+  hal::eeprom::update(20, b, 2);
+  EXPECT_EQ(hal::fake::clock_total_ticks() - t0, 2u * hal::eeprom::kWriteTime_us);
+  // Unchanged bytes cost nothing.
+  hal::fake::clock_advance_us(hal::eeprom::kWriteTime_us);
+  t0 = hal::fake::clock_total_ticks();
+  hal::eeprom::update(20, b, 2);
+  EXPECT_EQ(hal::fake::clock_total_ticks(), t0);
+  EXPECT_TRUE(hal::eeprom::ready());
+}
+
+TEST_F(MiscTest, EepromCellsAreReachableForCorruptionAndSurviveAWarmReset) {
+  const uint8_t a[1] = {0x42};
+  hal::eeprom::update(5, a, 1);
+  EXPECT_EQ(hal::fake::eeprom_cells()[5], 0x42);
+  hal::fake::eeprom_cells()[5] ^= 0x01;
+  uint8_t r = 0;
+  hal::eeprom::read(5, &r, 1);
+  EXPECT_EQ(r, 0x43);
+  hal::fake::warm_reset(0);
+  hal::eeprom::read(5, &r, 1);
+  EXPECT_EQ(r, 0x43);
+  hal::fake::reset();
+  hal::eeprom::read(5, &r, 1);
+  EXPECT_EQ(r, 0xFF);
+}
+
 TEST_F(MiscTest, EepromRejectsOutOfRange) {
   uint8_t b[8];
   EXPECT_FALSE(hal::eeprom::read(4090, b, 8));

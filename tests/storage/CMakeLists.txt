@@ -1,0 +1,1 @@
+quad_gtest(storage_test SOURCES storage_test.cpp LIBS storage hal)
