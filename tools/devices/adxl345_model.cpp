@@ -74,8 +74,9 @@ void Adxl345Model::sample() {
   double lsb_per_g = full_res ? 256.0 : 256.0 / (1 << range);
   int32_t hi = (1 << (bits - 1)) - 1;
   int32_t lo = -(1 << (bits - 1));
+  const std::array<double, 3> sensed = errors_.apply(force_);
   for (int a = 0; a < 3; ++a) {
-    double g = force_[a] / kG + (int8_t)regs_[0x1E + a] * 0.0156 + gaussian(noise_) / kG;
+    double g = sensed[a] / kG + (int8_t)regs_[0x1E + a] * 0.0156 + gaussian(noise_) / kG;
     int32_t counts = quantize(g * lsb_per_g, lo, hi);
     uint16_t word = left ? (uint16_t)((uint32_t)counts << (16 - bits)) : (uint16_t)counts;
     regs_[kDataX0 + 2 * a] = (uint8_t)(word & 0xFF);

@@ -24,6 +24,9 @@ class Adxl345Model : public RegisterDevice {
   // (0, 0, +9.80665)).
   void set_specific_force_m_s2(double x, double y, double z) { force_ = {x, y, z}; }
   void set_noise_m_s2(double rms, uint32_t seed = 1) { noise_ = rms; seed_noise(seed); }
+  // Scale, misalignment and zero-g offset (m/s^2), along the chip's axes.
+  void set_errors(const LinearErrors& e) { errors_ = e; }
+  const LinearErrors& errors() const { return errors_; }
   // Another chip answering at this address (for wrong-ID tests).
   void set_device_id(uint8_t id) { device_id_ = id; regs_[0] = id; }
 
@@ -47,6 +50,7 @@ class Adxl345Model : public RegisterDevice {
   std::array<uint8_t, 64> regs_{};
   std::array<double, 3> force_{{0.0, 0.0, 0.0}};
   double noise_ = 0;
+  LinearErrors errors_;
   uint64_t next_sample_us_ = 0;
   uint32_t samples_ = 0;
   uint8_t device_id_ = 0xE5;

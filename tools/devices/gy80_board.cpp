@@ -19,6 +19,36 @@ void Gy80Board::set_field_gauss(const quad::Vec3f& body) {
   mag.set_field_gauss(c.x, c.y, c.z);
 }
 
+namespace {
+LinearErrors to_chip_errors(const imu::Orientation& o, const LinearErrors& body) {
+  // Column j of P: the chip vector of body unit vector j.
+  double p[3][3];
+  for (int j = 0; j < 3; ++j) {
+    quad::Vec3f e = {j == 0 ? 1.0f : 0.0f, j == 1 ? 1.0f : 0.0f, j == 2 ? 1.0f : 0.0f};
+    quad::Vec3f c = imu::to_chip(o, e);
+    p[0][j] = c.x;
+    p[1][j] = c.y;
+    p[2][j] = c.z;
+  }
+  LinearErrors chip;
+  for (int i = 0; i < 3; ++i) {
+    chip.offset[i] = 0;
+    for (int k = 0; k < 3; ++k) chip.offset[i] += p[i][k] * body.offset[k];
+    for (int j = 0; j < 3; ++j) {
+      double v = 0;
+      for (int k = 0; k < 3; ++k) {
+        for (int l = 0; l < 3; ++l) v += p[i][k] * body.matrix[k][l] * p[j][l];
+      }
+      chip.matrix[i][j] = v;
+    }
+  }
+  return chip;
+}
+}  // namespace
+
+void Gy80Board::set_accel_errors(const LinearErrors& body) { accel.set_errors(to_chip_errors(orientation_, body)); }
+void Gy80Board::set_mag_errors(const LinearErrors& body) { mag.set_errors(to_chip_errors(orientation_, body)); }
+
 void Gy80Board::set_temperature_c(double t) {
   baro.set_temperature_c(t);
   gyro.set_temperature_c(t);

@@ -23,6 +23,11 @@ class Gy80Board {
   void set_specific_force_m_s2(const quad::Vec3f& body);
   void set_rates_rad_s(const quad::Vec3f& body);
   void set_field_gauss(const quad::Vec3f& body);
+  // Sensor errors given in the body frame (what a calibration in the body frame must find),
+  // handed to the chips along their own axes: M_chip = P M_body P^T, offset_chip = P offset_body
+  // with P the body -> chip permutation of the orientation.
+  void set_accel_errors(const LinearErrors& body);
+  void set_mag_errors(const LinearErrors& body);
   void set_pressure_pa(double p) { baro.set_pressure_pa(p); }
   void set_temperature_c(double t);
 

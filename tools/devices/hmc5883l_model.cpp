@@ -110,8 +110,9 @@ void Hmc5883lModel::measure() {
   static const double kBias[3] = {1.16, 1.16, 1.08};
   double gain = lsb_per_gauss();
   static const int kMsb[3] = {3, 7, 5};
+  const std::array<double, 3> sensed = errors_.apply(field_);
   for (int a = 0; a < 3; ++a) {
-    double b = field_[a] + gaussian(noise_) / std::sqrt((double)averaged);
+    double b = sensed[a] + gaussian(noise_) / std::sqrt((double)averaged);
     if (ms == 1) b += kBias[a];
     if (ms == 2) b -= kBias[a];
     double counts = std::nearbyint(b * gain);

@@ -27,6 +27,9 @@ class Hmc5883lModel : public RegisterDevice {
   // Field along the chip's own axes, gauss.
   void set_field_gauss(double x, double y, double z) { field_ = {x, y, z}; }
   void set_noise_gauss(double rms, uint32_t seed = 3) { noise_ = rms; seed_noise(seed); }
+  // Soft iron (matrix) and hard iron (offset, gauss) of the craft around the chip, along its axes.
+  void set_errors(const LinearErrors& e) { errors_ = e; }
+  const LinearErrors& errors() const { return errors_; }
   void set_id(uint8_t a, uint8_t b, uint8_t c) { id_ = {a, b, c}; }
 
   void power_cycle() override;
@@ -52,6 +55,7 @@ class Hmc5883lModel : public RegisterDevice {
   std::array<double, 3> field_{{0.0, 0.0, 0.0}};
   std::array<uint8_t, 3> id_{{'H', '4', '3'}};
   double noise_ = 0;
+  LinearErrors errors_;
   uint64_t next_measurement_us_ = 0;
   bool measurement_pending_ = false;
   uint32_t measurements_ = 0;

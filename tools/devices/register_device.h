@@ -14,6 +14,23 @@
 
 namespace devices {
 
+// The errors a real sensor adds to what it measures, along its own axes: reading = matrix *
+// truth + offset. For an accelerometer the matrix is its scale factors and the misalignment of
+// its axes and the offset its zero-g bias; for a compass, the soft iron near it (and its own
+// gain errors) and the hard iron (offset). Identity and zero: a perfect sensor.
+struct LinearErrors {
+  std::array<std::array<double, 3>, 3> matrix{{{{1, 0, 0}}, {{0, 1, 0}}, {{0, 0, 1}}}};
+  std::array<double, 3> offset{{0, 0, 0}};
+  std::array<double, 3> apply(const std::array<double, 3>& truth) const {
+    std::array<double, 3> r;
+    for (int i = 0; i < 3; ++i) {
+      r[i] = offset[i];
+      for (int j = 0; j < 3; ++j) r[i] += matrix[i][j] * truth[j];
+    }
+    return r;
+  }
+};
+
 class RegisterDevice : public hal::fake::I2cDevice {
  public:
   // ---- hal::fake::I2cDevice: what the bus sees ----

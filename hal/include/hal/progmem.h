@@ -30,6 +30,9 @@
 #ifndef strlen_P
 #define strlen_P strlen
 #endif
+#ifndef strncmp_P
+#define strncmp_P strncmp
+#endif
 #ifndef pgm_read_float
 #define pgm_read_float(p) (*(const float*)(p))
 #endif

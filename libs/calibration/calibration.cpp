@@ -1,0 +1,241 @@
+// The record, applying it, gestures, console commands and names.
+#include "calibration.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "hal/progmem.h"
+
+namespace calibration {
+
+Calibration defaults(const stick_mapping::Config& sticks, uint16_t esc_min_us, uint16_t esc_max_us) {
+  Calibration c;
+  memset(&c, 0, sizeof c);
+  c.accel_scale = {1, 1, 1};
+  c.level_up = {0, 0, -1};
+  c.soft_iron[0] = c.soft_iron[3] = c.soft_iron[5] = 1.0f;
+  const stick_mapping::ChannelCalibration* ch[4] = {&sticks.throttle, &sticks.roll, &sticks.pitch, &sticks.yaw};
+  for (uint8_t i = 0; i < 4; ++i) c.rc[i] = {ch[i]->min_us, ch[i]->center_us, ch[i]->max_us};
+  for (uint8_t i = 4; i < quad::kReceiverChannels; ++i) c.rc[i] = {1000, 1500, 2000};
+  c.esc_min_us = esc_min_us;
+  c.esc_max_us = esc_max_us;
+  return c;
+}
+
+stick_mapping::Config stick_config(const Calibration& c, const stick_mapping::Config& base) {
+  stick_mapping::Config s = base;
+  if (!(c.done & kDoneTransmitter)) return s;
+  stick_mapping::ChannelCalibration* ch[4] = {&s.throttle, &s.roll, &s.pitch, &s.yaw};
+  for (uint8_t i = 0; i < 4; ++i) {
+    ch[i]->min_us = c.rc[i].min_us;
+    ch[i]->max_us = c.rc[i].max_us;
+    if (i != stick_mapping::kThrottleChannel) ch[i]->center_us = c.rc[i].center_us;
+  }
+  return s;
+}
+
+void trim_rotation(const quad::Vec3f& up, float r[9]) {
+  // Rodrigues from u to t = (0, 0, -1): k = u x t, cos = u.t; R = I + [k] + [k]^2 / (1 + cos).
+  const float n = sqrtf(up.x * up.x + up.y * up.y + up.z * up.z);
+  const float ux = up.x / n, uy = up.y / n, uz = up.z / n;
+  const float kx = -uy, ky = ux;  // u x (0,0,-1) = (-uy, ux, 0)
+  const float c = -uz;
+  const float f = 1.0f / (1.0f + c);
+  // [k] = [[0, -kz, ky], [kz, 0, -kx], [-ky, kx, 0]] with kz = 0.
+  r[0] = 1.0f - f * ky * ky; r[1] = f * kx * ky;        r[2] = ky;
+  r[3] = f * kx * ky;        r[4] = 1.0f - f * kx * kx; r[5] = -kx;
+  r[6] = -ky;                r[7] = kx;                 r[8] = 1.0f - f * (kx * kx + ky * ky);
+}
+
+void Corrector::configure(const Calibration& c) {
+  c_ = &c;
+  trimmed_ = (c.done & kDoneLevel) && (c.level_up.x != 0.0f || c.level_up.y != 0.0f) && c.level_up.z < 0.0f;
+  if (trimmed_) trim_rotation(c.level_up, r_);
+}
+
+namespace {
+quad::Vec3f rotate(const float r[9], const quad::Vec3f& v) {
+  return {r[0] * v.x + r[1] * v.y + r[2] * v.z, r[3] * v.x + r[4] * v.y + r[5] * v.z,
+          r[6] * v.x + r[7] * v.y + r[8] * v.z};
+}
+}  // namespace
+
+void Corrector::apply(quad::ImuSample& s) const {
+  if (!c_) return;
+  const Calibration& c = *c_;
+  quad::Vec3f& a = s.accel_m_s2;
+  a = {(a.x - c.accel_offset_m_s2.x) * c.accel_scale.x, (a.y - c.accel_offset_m_s2.y) * c.accel_scale.y,
+       (a.z - c.accel_offset_m_s2.z) * c.accel_scale.z};
+  const float* w = c.soft_iron;
+  const quad::Vec3f m = {s.mag_gauss.x - c.hard_iron_gauss.x, s.mag_gauss.y - c.hard_iron_gauss.y,
+                         s.mag_gauss.z - c.hard_iron_gauss.z};
+  s.mag_gauss = {w[0] * m.x + w[1] * m.y + w[2] * m.z, w[1] * m.x + w[3] * m.y + w[4] * m.z,
+                 w[2] * m.x + w[4] * m.y + w[5] * m.z};
+  if (trimmed_) {
+    a = rotate(r_, a);
+    s.gyro_rad_s = rotate(r_, s.gyro_rad_s);
+    s.mag_gauss = rotate(r_, s.mag_gauss);
+  }
+}
+
+bool plausible_stick(const ChannelRange& r, bool centred) {
+  if (r.min_us < kMinPulse_us || r.max_us > kMaxPulse_us || r.max_us < r.min_us + kMinStickRange_us) return false;
+  if (!centred) return true;
+  const uint16_t quarter = (uint16_t)((r.max_us - r.min_us) / 4);
+  return r.center_us >= r.min_us + quarter && r.center_us <= r.max_us - quarter;
+}
+
+// ---- gestures -------------------------------------------------------------------------------
+Procedure gesture_of(const uint16_t* p) {
+  const uint16_t thr = p[0], roll = p[1], pitch = p[2], yaw = p[3];
+  if (pitch >= kStickLow_us || roll <= kStickLow_us || roll >= kStickHigh_us) return Procedure::kNone;
+  const bool thr_low = thr < kStickLow_us, thr_high = thr > kStickHigh_us;
+  const bool yaw_left = yaw < kStickLow_us, yaw_right = yaw > kStickHigh_us;
+  if (thr_low && yaw_left) return Procedure::kLevel;
+  if (thr_high && yaw_left) return Procedure::kSixPosition;
+  if (thr_high && yaw_right) return Procedure::kCompass;
+  if (thr_low && yaw_right) return Procedure::kTransmitter;
+  return Procedure::kNone;
+}
+
+Procedure GestureDetector::update(const uint16_t* pulse_us, bool allowed, uint16_t dt_ms) {
+  const Procedure now = allowed ? gesture_of(pulse_us) : Procedure::kNone;
+  if (now != held_) {
+    held_ = now;
+    held_ms_ = 0;
+    fired_ = false;
+  }
+  if (now == Procedure::kNone || fired_) return Procedure::kNone;
+  held_ms_ = (uint16_t)(held_ms_ + dt_ms);
+  if (held_ms_ < kGestureHold_ms) return Procedure::kNone;
+  fired_ = true;
+  return now;
+}
+
+// ---- console commands -----------------------------------------------------------------------
+Command CommandReader::feed(uint8_t byte) {
+  Command none = {CommandKind::kNone, Procedure::kNone, 0};
+  if (byte == '\r' || byte == '\n') {
+    const bool had = n_ > 0 && !overflow_;
+    line_[n_] = 0;
+    n_ = 0;
+    overflow_ = false;
+    return had ? parse_command(line_) : none;
+  }
+  if (n_ >= kMaxLine) {
+    overflow_ = true;
+    return none;
+  }
+  line_[n_++] = (char)byte;
+  return none;
+}
+
+namespace {
+// The next word of `s` after `pos` (skips spaces); its length.
+uint8_t word(const char* s, uint8_t& pos) {
+  while (s[pos] == ' ') ++pos;
+  uint8_t n = 0;
+  while (s[pos + n] && s[pos + n] != ' ') ++n;
+  return n;
+}
+bool is(const char* s, uint8_t pos, uint8_t n, const char* progmem_word) {
+  return strlen_P(progmem_word) == n && strncmp_P(s + pos, progmem_word, n) == 0;
+}
+}  // namespace
+
+Command parse_command(const char* line) {
+  Command c = {CommandKind::kUnknown, Procedure::kNone, 0};
+  uint8_t pos = 0;
+  uint8_t n = word(line, pos);
+  if (!is(line, pos, n, PSTR("cal"))) return c;
+  pos = (uint8_t)(pos + n);
+  n = word(line, pos);
+  struct Name { const char* word; Procedure p; };
+  const Name starts[] = {{PSTR("level"), Procedure::kLevel}, {PSTR("accel"), Procedure::kSixPosition},
+                         {PSTR("compass"), Procedure::kCompass}, {PSTR("rc"), Procedure::kTransmitter},
+                         {PSTR("esc"), Procedure::kEsc}};
+  for (const Name& s : starts) {
+    if (is(line, pos, n, s.word)) {
+      c.kind = CommandKind::kStart;
+      c.procedure = s.p;
+    }
+  }
+  if (is(line, pos, n, PSTR("confirm"))) c.kind = CommandKind::kConfirm;
+  if (is(line, pos, n, PSTR("done"))) c.kind = CommandKind::kDone;
+  if (is(line, pos, n, PSTR("abort"))) c.kind = CommandKind::kAbort;
+  if (is(line, pos, n, PSTR("show"))) c.kind = CommandKind::kShow;
+  if (is(line, pos, n, PSTR("decl"))) {
+    pos = (uint8_t)(pos + n);
+    n = word(line, pos);
+    char* end = nullptr;
+    const float deg = (float)strtod(line + pos, &end);
+    if (n == 0 || end != line + pos + n || !(fabsf(deg) <= 180.0f)) return c;
+    c.kind = CommandKind::kDeclination;
+    c.value = deg * 0.01745329252f;
+    return c;
+  }
+  if (c.kind != CommandKind::kUnknown) {
+    pos = (uint8_t)(pos + n);
+    if (word(line, pos) != 0) c.kind = CommandKind::kUnknown;  // trailing words
+  }
+  return c;
+}
+
+// ---- names ----------------------------------------------------------------------------------
+const char* procedure_name(Procedure p) {
+  switch (p) {
+    case Procedure::kNone: return PSTR("none");
+    case Procedure::kLevel: return PSTR("level");
+    case Procedure::kSixPosition: return PSTR("accel");
+    case Procedure::kCompass: return PSTR("compass");
+    case Procedure::kTransmitter: return PSTR("rc");
+    case Procedure::kEsc: return PSTR("esc");
+  }
+  return PSTR("?");
+}
+
+const char* failure_name(Failure f) {
+  switch (f) {
+    case Failure::kNone: return PSTR("none");
+    case Failure::kImplausible: return PSTR("implausible");
+    case Failure::kPoorFit: return PSTR("poor-fit");
+    case Failure::kCoverage: return PSTR("too-little-coverage");
+    case Failure::kTooFewSamples: return PSTR("too-few-samples");
+    case Failure::kMoved: return PSTR("moved");
+    case Failure::kNotLevel: return PSTR("not-level");
+  }
+  return PSTR("?");
+}
+
+const char* message_name(Message m) {
+  switch (m) {
+    case Message::kStarted: return PSTR("started");
+    case Message::kRefusedArmed: return PSTR("refused: armed");
+    case Message::kRefusedThrottleUp: return PSTR("refused: throttle up");
+    case Message::kRefusedBusy: return PSTR("refused: another calibration runs");
+    case Message::kRefusedNoSensor: return PSTR("refused: sensor missing");
+    case Message::kHoldStill: return PSTR("hold still");
+    case Message::kMoved: return PSTR("moved, hold still");
+    case Message::kFaceCaptured: return PSTR("face captured");
+    case Message::kFaceRepeated: return PSTR("face already done, turn to another");
+    case Message::kCoverage: return PSTR("coverage");
+    case Message::kCentresTaken: return PSTR("centres taken");
+    case Message::kMoveSticks: return PSTR("move every stick to both ends, then centre, throttle down");
+    case Message::kEscRemoveProps:
+      return PSTR("REMOVE THE PROPELLERS, unplug the battery, then 'cal confirm' (30 s)");
+    case Message::kEscMaxConnectBattery:
+      return PSTR("max out: connect the battery, after the beeps 'cal confirm' (60 s)");
+    case Message::kEscMin: return PSTR("min out");
+    case Message::kDone: return PSTR("done, saved");
+    case Message::kFailed: return PSTR("failed");
+    case Message::kTimedOut: return PSTR("timed out");
+    case Message::kAborted: return PSTR("aborted");
+    case Message::kNotRunning: return PSTR("nothing running");
+    case Message::kDeclinationSet: return PSTR("declination set, saved");
+    case Message::kCount: break;
+  }
+  return PSTR("?");
+}
+
+}  // namespace calibration

@@ -1,0 +1,396 @@
+// The record, the corrector, gestures, console commands and the session's procedures, on
+// synthetic inputs (the fits against the chip models are in fits_test.cpp).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <string>
+
+#include "calibration.h"
+
+namespace {
+
+using calibration::Command;
+using calibration::CommandKind;
+using calibration::Message;
+using calibration::Procedure;
+
+calibration::Calibration fresh_record() { return calibration::defaults(stick_mapping::Config(), 1000, 2000); }
+
+TEST(Record, DefaultsCorrectNothing) {
+  calibration::Calibration c = fresh_record();
+  calibration::Corrector corr;
+  corr.configure(c);
+  quad::ImuSample s = {{0.1f, -0.2f, -9.7f}, {0.01f, 0.02f, 0.03f}, {0.2f, 0.01f, 0.4f}, 0, 0x0F};
+  const quad::ImuSample before = s;
+  corr.apply(s);
+  EXPECT_EQ(0, std::memcmp(&s, &before, sizeof s));
+  EXPECT_FALSE(corr.trimmed());
+  EXPECT_EQ(c.rc[0].min_us, 1024);
+  EXPECT_EQ(c.rc[1].center_us, 1536);
+  EXPECT_EQ(c.done, 0);
+}
+
+TEST(Record, TrimRotationLevelsTheMeasuredUpAndKeepsLengths) {
+  const float n = std::sqrt(0.1f * 0.1f + 0.05f * 0.05f + 1.0f);
+  const quad::Vec3f up = {0.1f / n, -0.05f / n, -1.0f / n};
+  float r[9];
+  calibration::trim_rotation(up, r);
+  const float x = r[0] * up.x + r[1] * up.y + r[2] * up.z;
+  const float y = r[3] * up.x + r[4] * up.y + r[5] * up.z;
+  const float z = r[6] * up.x + r[7] * up.y + r[8] * up.z;
+  EXPECT_NEAR(x, 0, 1e-6);
+  EXPECT_NEAR(y, 0, 1e-6);
+  EXPECT_NEAR(z, -1, 1e-6);
+  // Orthonormal: R R' = I.
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      float d = 0;
+      for (int k = 0; k < 3; ++k) d += r[3 * i + k] * r[3 * j + k];
+      EXPECT_NEAR(d, i == j ? 1.0f : 0.0f, 1e-6);
+    }
+}
+
+TEST(Record, TheCorrectorAppliesOffsetScaleTrimAndIron) {
+  calibration::Calibration c = fresh_record();
+  c.accel_offset_m_s2 = {0.5f, -0.5f, 0.2f};
+  c.accel_scale = {1.1f, 0.9f, 1.0f};
+  c.hard_iron_gauss = {0.1f, 0.0f, -0.1f};
+  c.soft_iron[0] = 2.0f;  // xx
+  calibration::Corrector corr;
+  corr.configure(c);
+  quad::ImuSample s = {{1.5f, 0.5f, -9.0f}, {0, 0, 0}, {0.3f, 0.2f, 0.3f}, 0, 0x0F};
+  corr.apply(s);
+  EXPECT_NEAR(s.accel_m_s2.x, 1.1f, 1e-6);
+  EXPECT_NEAR(s.accel_m_s2.y, 0.9f, 1e-6);
+  EXPECT_NEAR(s.accel_m_s2.z, -9.2f, 1e-5);
+  EXPECT_NEAR(s.mag_gauss.x, 0.4f, 1e-6);
+  EXPECT_NEAR(s.mag_gauss.z, 0.4f, 1e-6);
+  // A level trim rotates all three vectors: a board that sees level as tilted reads level.
+  c.level_up = {0.0872f, 0.0f, -0.9962f};  // 5 deg
+  c.done |= calibration::kDoneLevel;
+  corr.configure(c);
+  EXPECT_TRUE(corr.trimmed());
+  quad::ImuSample t = {{0.0872f * 9.8f / 1.1f + 0.5f, -0.5f, -0.9962f * 9.8f + 0.2f}, {0, 0, 0.1f}, {0.1f, 0, -0.1f}, 0, 0x0F};
+  corr.apply(t);
+  EXPECT_NEAR(t.accel_m_s2.x, 0.0f, 1e-3);
+  EXPECT_NEAR(t.accel_m_s2.z, -9.8f, 1e-3);
+  EXPECT_NEAR(t.gyro_rad_s.x, 0.1f * 0.0872f, 1e-4);  // the board's z rate is partly the craft's x rate
+}
+
+TEST(Record, TransmitterCalibrationReplacesTheSticksEnds) {
+  calibration::Calibration c = fresh_record();
+  c.rc[1] = {1100, 1490, 1900};
+  stick_mapping::Config base;
+  EXPECT_EQ(calibration::stick_config(c, base).roll.min_us, 1024);  // not done: unchanged
+  c.done |= calibration::kDoneTransmitter;
+  const stick_mapping::Config s = calibration::stick_config(c, base);
+  EXPECT_EQ(s.roll.min_us, 1100);
+  EXPECT_EQ(s.roll.center_us, 1490);
+  EXPECT_EQ(s.roll.max_us, 1900);
+  EXPECT_EQ(s.roll.deadband_us, base.roll.deadband_us);
+  stick_mapping::StickMapping m;
+  EXPECT_TRUE(m.configure(s));
+}
+
+TEST(Record, StickPlausibility) {
+  EXPECT_TRUE(calibration::plausible_stick({1100, 1500, 1900}, true));
+  EXPECT_FALSE(calibration::plausible_stick({1400, 1500, 1600}, true));   // barely moved
+  EXPECT_FALSE(calibration::plausible_stick({1100, 1800, 1900}, true));   // centre near an end
+  EXPECT_TRUE(calibration::plausible_stick({1100, 0, 1900}, false));      // the throttle has none
+  EXPECT_FALSE(calibration::plausible_stick({700, 1500, 1900}, true));    // not a servo pulse
+  EXPECT_FALSE(calibration::plausible_stick({0xFFFF, 0, 0}, true));       // never seen
+}
+
+// ---- gestures ----------------------------------------------------------------------------
+TEST(Gestures, TheDocumentedTable) {
+  uint16_t p[6] = {1100, 1500, 1100, 1100, 1100, 1100};
+  EXPECT_EQ(calibration::gesture_of(p), Procedure::kLevel);
+  p[0] = 1900;
+  EXPECT_EQ(calibration::gesture_of(p), Procedure::kSixPosition);
+  p[3] = 1900;
+  EXPECT_EQ(calibration::gesture_of(p), Procedure::kCompass);
+  p[0] = 1100;
+  EXPECT_EQ(calibration::gesture_of(p), Procedure::kTransmitter);
+  p[2] = 1500;  // pitch centred: no gesture
+  EXPECT_EQ(calibration::gesture_of(p), Procedure::kNone);
+  p[2] = 1100;
+  p[1] = 1900;  // roll out of the centre: no gesture
+  EXPECT_EQ(calibration::gesture_of(p), Procedure::kNone);
+}
+
+TEST(Gestures, FireOnceAfterASecondAndOnlyWhenAllowed) {
+  calibration::GestureDetector g;
+  const uint16_t p[6] = {1100, 1500, 1100, 1100, 1100, 1100};
+  int fired = 0;
+  for (int i = 0; i < 99; ++i) fired += g.update(p, true, 10) != Procedure::kNone;
+  EXPECT_EQ(fired, 0);
+  EXPECT_EQ(g.update(p, true, 10), Procedure::kLevel);
+  for (int i = 0; i < 300; ++i) fired += g.update(p, true, 10) != Procedure::kNone;
+  EXPECT_EQ(fired, 0) << "held on: once";
+  calibration::GestureDetector armed;
+  for (int i = 0; i < 300; ++i) fired += armed.update(p, false, 10) != Procedure::kNone;
+  EXPECT_EQ(fired, 0);
+}
+
+// ---- console commands ----------------------------------------------------------------------
+Command feed(calibration::CommandReader& r, const std::string& s) {
+  Command c = {CommandKind::kNone, Procedure::kNone, 0};
+  for (char ch : s) {
+    Command d = r.feed((uint8_t)ch);
+    if (d.kind != CommandKind::kNone) c = d;
+  }
+  return c;
+}
+
+TEST(Commands, ParsesTheCommandSet) {
+  calibration::CommandReader r;
+  EXPECT_EQ(feed(r, "cal level\r\n").procedure, Procedure::kLevel);
+  EXPECT_EQ(feed(r, "cal accel\n").procedure, Procedure::kSixPosition);
+  EXPECT_EQ(feed(r, "cal compass\r").procedure, Procedure::kCompass);
+  EXPECT_EQ(feed(r, "  cal   rc \n").procedure, Procedure::kTransmitter);
+  EXPECT_EQ(feed(r, "cal esc\n").kind, CommandKind::kStart);
+  EXPECT_EQ(feed(r, "cal confirm\n").kind, CommandKind::kConfirm);
+  EXPECT_EQ(feed(r, "cal done\n").kind, CommandKind::kDone);
+  EXPECT_EQ(feed(r, "cal abort\n").kind, CommandKind::kAbort);
+  EXPECT_EQ(feed(r, "cal show\n").kind, CommandKind::kShow);
+  Command d = feed(r, "cal decl -2.5\n");
+  EXPECT_EQ(d.kind, CommandKind::kDeclination);
+  EXPECT_NEAR(d.value, -2.5f * 3.14159265f / 180.0f, 1e-6);
+}
+
+TEST(Commands, RefusesGarbage) {
+  calibration::CommandReader r;
+  EXPECT_EQ(feed(r, "cal\n").kind, CommandKind::kUnknown);
+  EXPECT_EQ(feed(r, "cal levelx\n").kind, CommandKind::kUnknown);
+  EXPECT_EQ(feed(r, "cal level now\n").kind, CommandKind::kUnknown);
+  EXPECT_EQ(feed(r, "cal decl\n").kind, CommandKind::kUnknown);
+  EXPECT_EQ(feed(r, "cal decl 12abc\n").kind, CommandKind::kUnknown);
+  EXPECT_EQ(feed(r, "cal decl 400\n").kind, CommandKind::kUnknown);
+  EXPECT_EQ(feed(r, "hello\n").kind, CommandKind::kUnknown);
+  EXPECT_EQ(feed(r, "\r\n\r\n").kind, CommandKind::kNone);  // empty lines say nothing
+  // An overlong line is dropped whole, and the next line is read normally.
+  EXPECT_EQ(feed(r, std::string(100, 'x') + "cal level\n").kind, CommandKind::kNone);
+  EXPECT_EQ(feed(r, "cal level\n").procedure, Procedure::kLevel);
+  // Arbitrary bytes never crash it.
+  for (int b = 0; b < 256; ++b) r.feed((uint8_t)b);
+  EXPECT_EQ(feed(r, "\ncal abort\n").kind, CommandKind::kAbort);
+}
+
+// ---- the session ---------------------------------------------------------------------------
+class SessionTest : public ::testing::Test {
+ protected:
+  calibration::Session s;
+  calibration::Calibration cal = fresh_record();
+  quad::ReceiverPulses rx = {{1024, 1536, 1536, 1536, 1100, 1100}, 0x3F, 0};
+  quad::ImuSample raw = {{0, 0, -calibration::kGravity_m_s2}, {0, 0, 0}, {0.2f, 0, 0.4f}, 0, 0x0F};
+  uint32_t now_ms = 0;
+  bool armed = false;
+  bool throttle_low = true;
+  bool link = true;
+
+  calibration::Inputs in() {
+    return calibration::Inputs{now_ms, armed, throttle_low, link, &rx, &raw, 0x07, 0x0F};
+  }
+  void step(int n = 1) {
+    for (int i = 0; i < n; ++i) {
+      now_ms += 10;
+      s.update(in(), cal);
+    }
+  }
+  std::string events() {
+    std::string out;
+    calibration::Event e;
+    while (s.next_event(e)) {
+      out += calibration::message_name(e.message);
+      out += ";";
+    }
+    return out;
+  }
+  void command(CommandKind k, Procedure p = Procedure::kNone) { s.command(Command{k, p, 0}, in(), cal); }
+  uint16_t esc_pulse() {
+    quad::MotorPulses m = {{1000, 1000, 1000, 1000}};
+    if (!s.esc_override(m, cal)) return 0;
+    return m.pulse_us[0];
+  }
+};
+
+TEST_F(SessionTest, LevelTakesTheTiltOfAStillBoard) {
+  const float t = 0.06f;  // 3.4 deg of pitch in the mounting
+  raw.accel_m_s2 = {calibration::kGravity_m_s2 * std::sin(t), 0, -calibration::kGravity_m_s2 * std::cos(t)};
+  s.start(Procedure::kLevel, in());
+  step(120);
+  EXPECT_FALSE(s.active());
+  EXPECT_NE(events().find("done"), std::string::npos);
+  EXPECT_TRUE(cal.done & calibration::kDoneLevel);
+  EXPECT_TRUE(s.take_changed());
+  EXPECT_NEAR(s.figures().trim_pitch_rad, t, 1e-4);
+  calibration::Corrector c;
+  c.configure(cal);
+  quad::ImuSample x = raw;
+  c.apply(x);
+  EXPECT_NEAR(x.accel_m_s2.x, 0, 1e-4);
+}
+
+TEST_F(SessionTest, LevelRefusesATiltedCraftAndMotion) {
+  raw.accel_m_s2 = {calibration::kGravity_m_s2 * std::sin(0.4f), 0, -calibration::kGravity_m_s2 * std::cos(0.4f)};
+  s.start(Procedure::kLevel, in());
+  step(120);
+  EXPECT_NE(events().find("failed"), std::string::npos);
+  EXPECT_FALSE(cal.done & calibration::kDoneLevel);
+  EXPECT_FALSE(s.take_changed());
+  // Moving through the whole time limit: told to hold still, then timed out, nothing stored.
+  s.start(Procedure::kLevel, in());
+  for (int i = 0; i < 1100; ++i) {
+    raw.accel_m_s2.x = (i % 20 < 10) ? 1.0f : -1.0f;
+    step();
+  }
+  const std::string ev = events();
+  EXPECT_NE(ev.find("moved"), std::string::npos) << ev;
+  EXPECT_NE(ev.find("timed out"), std::string::npos) << ev;
+  EXPECT_FALSE(cal.done & calibration::kDoneLevel);
+}
+
+TEST_F(SessionTest, RefusedWhileArmedOrBusy) {
+  armed = true;
+  s.start(Procedure::kLevel, in());
+  EXPECT_FALSE(s.active());
+  EXPECT_EQ(events(), "refused: armed;");
+  armed = false;
+  s.start(Procedure::kCompass, in());
+  s.start(Procedure::kLevel, in());
+  EXPECT_EQ(s.procedure(), Procedure::kCompass);
+  EXPECT_NE(events().find("refused: another"), std::string::npos);
+  command(CommandKind::kAbort);
+  EXPECT_FALSE(s.active());
+}
+
+TEST_F(SessionTest, SixPositionCapturesEachFaceOnceAndFits) {
+  s.start(Procedure::kSixPosition, in());
+  const float g = calibration::kGravity_m_s2;
+  const quad::Vec3f faces[6] = {{g, 0, 0}, {-g, 0, 0}, {0, g, 0}, {0, -g, 0}, {0, 0, g}, {0, 0, -g}};
+  for (int k = 0; k < 6; ++k) {
+    raw.accel_m_s2 = {faces[k].x * 1.02f + 0.3f, faces[k].y * 0.98f - 0.2f, faces[k].z + 0.1f};
+    step(110);
+    if (k == 2) {  // the same face again: not counted
+      raw.accel_m_s2 = {faces[0].x * 1.02f + 0.3f, 0 - 0.2f, 0.1f};
+      raw.accel_m_s2.x += 0.0f;
+      step(50);
+      raw.accel_m_s2.y += 3.0f;  // turning
+      step(20);
+      raw.accel_m_s2 = {faces[0].x * 1.02f + 0.3f, -0.2f, 0.1f};
+      step(110);
+      EXPECT_NE(events().find("face already done"), std::string::npos);
+      raw.accel_m_s2 = {faces[k].x * 1.02f + 0.3f, faces[k].y * 0.98f - 0.2f, faces[k].z + 0.1f};
+    }
+  }
+  EXPECT_FALSE(s.active());
+  EXPECT_TRUE(cal.done & calibration::kDoneSixPosition);
+  EXPECT_NEAR(cal.accel_offset_m_s2.x, 0.3f, 1e-3);
+  EXPECT_NEAR(cal.accel_scale.x, 1 / 1.02f, 1e-3);
+  EXPECT_NEAR(cal.accel_scale.y, 1 / 0.98f, 1e-3);
+}
+
+TEST_F(SessionTest, EscSequenceNeedsConfirmationsAndPutsMaxThenMin) {
+  s.start(Procedure::kEsc, in());
+  EXPECT_NE(events().find("REMOVE THE PROPELLERS"), std::string::npos);
+  EXPECT_EQ(esc_pulse(), 1000);  // nothing before the confirmation
+  step(100);
+  EXPECT_EQ(esc_pulse(), 1000);
+  command(CommandKind::kConfirm);
+  EXPECT_EQ(esc_pulse(), 2000);
+  step(500);
+  EXPECT_EQ(esc_pulse(), 2000);
+  command(CommandKind::kConfirm);
+  EXPECT_EQ(esc_pulse(), 1000);
+  step(390);
+  EXPECT_TRUE(s.active());
+  step(20);
+  EXPECT_FALSE(s.active());
+  EXPECT_EQ(esc_pulse(), 0) << "no override once done";
+  EXPECT_TRUE(cal.done & calibration::kDoneEsc);
+}
+
+TEST_F(SessionTest, EscNeverWithTheThrottleUpAndAbortsWhenItGoesUp) {
+  throttle_low = false;
+  s.start(Procedure::kEsc, in());
+  EXPECT_FALSE(s.active());
+  EXPECT_EQ(events(), "refused: throttle up;");
+  throttle_low = true;
+  s.start(Procedure::kEsc, in());
+  command(CommandKind::kConfirm);
+  ASSERT_EQ(esc_pulse(), 2000);
+  throttle_low = false;
+  step();
+  EXPECT_FALSE(s.active());
+  EXPECT_EQ(esc_pulse(), 0);
+  EXPECT_FALSE(cal.done & calibration::kDoneEsc);
+}
+
+TEST_F(SessionTest, EscTimesOutWithoutConfirmation) {
+  s.start(Procedure::kEsc, in());
+  step(3001);
+  EXPECT_FALSE(s.active());
+  s.start(Procedure::kEsc, in());
+  command(CommandKind::kConfirm);
+  step(5999);
+  EXPECT_EQ(esc_pulse(), 2000);
+  step(2);
+  EXPECT_EQ(esc_pulse(), 0);
+  EXPECT_NE(events().find("timed out"), std::string::npos);
+  EXPECT_FALSE(cal.done & calibration::kDoneEsc);
+}
+
+TEST_F(SessionTest, TransmitterTakesCentresThenEnds) {
+  rx.pulse_us[0] = 1080;
+  rx.pulse_us[1] = 1510;
+  rx.pulse_us[2] = 1495;
+  rx.pulse_us[3] = 1520;
+  s.start(Procedure::kTransmitter, in());
+  step(30);
+  EXPECT_NE(events().find("centres taken"), std::string::npos);
+  const uint16_t lo[4] = {1080, 1090, 1110, 1100}, hi[4] = {1930, 1920, 1890, 1900};
+  for (int ch = 0; ch < 4; ++ch) {
+    const uint16_t keep = rx.pulse_us[ch];
+    rx.pulse_us[ch] = lo[ch];
+    step(10);
+    rx.pulse_us[ch] = hi[ch];
+    step(10);
+    rx.pulse_us[ch] = keep;
+  }
+  step(120);
+  EXPECT_FALSE(s.active());
+  EXPECT_TRUE(cal.done & calibration::kDoneTransmitter);
+  EXPECT_EQ(cal.rc[1].min_us, 1090);
+  EXPECT_EQ(cal.rc[1].center_us, 1510);
+  EXPECT_EQ(cal.rc[2].max_us, 1890);
+}
+
+TEST_F(SessionTest, TransmitterRefusesSticksThatBarelyMoved) {
+  s.start(Procedure::kTransmitter, in());
+  step(30);
+  rx.pulse_us[1] = 1700;
+  step(5);
+  rx.pulse_us[1] = 1536;
+  command(CommandKind::kDone);
+  EXPECT_FALSE(s.active());
+  EXPECT_NE(events().find("failed"), std::string::npos);
+  EXPECT_FALSE(cal.done & calibration::kDoneTransmitter);
+  EXPECT_EQ(cal.rc[1].min_us, 1024);
+}
+
+TEST_F(SessionTest, DeclinationIsSetFromTheConsole) {
+  s.command(Command{CommandKind::kDeclination, Procedure::kNone, 0.05f}, in(), cal);
+  EXPECT_FLOAT_EQ(cal.declination_rad, 0.05f);
+  EXPECT_TRUE(s.take_changed());
+}
+
+TEST_F(SessionTest, TheEventQueueDropsTheOldestWhenFull) {
+  for (int i = 0; i < 10; ++i) command(CommandKind::kConfirm);  // "nothing running" x 10
+  int n = 0;
+  calibration::Event e;
+  while (s.next_event(e)) ++n;
+  EXPECT_EQ(n, calibration::Session::kQueue);
+}
+
+}  // namespace
