@@ -23,6 +23,9 @@ Calibration defaults(const stick_mapping::Config& sticks, uint16_t esc_min_us, u
   return c;
 }
 
+bool accel_ready(const Calibration& c, bool need) { return !need || (c.done & (kDoneLevel | kDoneSixPosition)); }
+bool esc_ready(const Calibration& c, bool need) { return !need || (c.done & kDoneEsc); }
+
 stick_mapping::Config stick_config(const Calibration& c, const stick_mapping::Config& base) {
   stick_mapping::Config s = base;
   if (!(c.done & kDoneTransmitter)) return s;

@@ -44,8 +44,10 @@
 
 #include <stdint.h>
 
+#include "hal/board.h"
 #include "quad_types.h"
 #include "stick_mapping.h"
+#include "storage.h"
 
 namespace calibration {
 
@@ -80,11 +82,23 @@ struct Calibration {
   uint16_t esc_min_us, esc_max_us;  // the range the ESCs were taught
   uint8_t done;                  // Done bits
   uint8_t reserved;
+  uint16_t reserved2;            // same size on the AVR and the host (float alignment): tools write it
 };
+static_assert(sizeof(Calibration) == 120, "the record must have the same layout on the AVR and the host");
 constexpr uint8_t kLayoutVersion = 1;
 constexpr uint8_t kRecordId = 0xCA;
+// The record at the start of the EEPROM (the EEPROM map: docs/calibration.md; the parameter
+// store goes after storage::end_of(kRecord)).
+constexpr storage::Record kRecord = {0, kRecordId, kLayoutVersion, sizeof(Calibration)};
+static_assert(storage::fits(kRecord, hal::board::kEepromBytes), "the calibration record must fit the EEPROM");
 // Identity corrections, the transmitter's ends from `sticks` (config.h's table), nothing done.
 Calibration defaults(const stick_mapping::Config& sticks, uint16_t esc_min_us, uint16_t esc_max_us);
+
+// Arming: "not calibrated" where it matters. The accelerometer counts as calibrated after a level
+// or a six-position calibration, the ESCs after the range sequence; `need_*` false (config.h)
+// drops a requirement.
+bool accel_ready(const Calibration& c, bool need);
+bool esc_ready(const Calibration& c, bool need);
 
 // The stick mapping with the calibrated ends and centres put in (unchanged before a transmitter
 // calibration). Dead bands, reversal and limits stay `base`'s.
@@ -111,29 +125,30 @@ class Corrector {
 void trim_rotation(const quad::Vec3f& up, float r[9]);
 
 // ---- building blocks (public for the tests) --------------------------------------------------
-// Whether the craft sat still through a window of samples: sums and extremes, no array.
+// Whether the craft sat still through a window of kStillSamples samples (1 s at 100 Hz): sums
+// and extremes, no array. Plain data (it lives in the Session's union): restart() before use.
+constexpr uint8_t kStillSamples = 100;
+constexpr float kMaxStillSpan_m_s2 = 0.6f;   // ADXL345 noise at 100 Hz is ~0.04 m/s^2 rms
 class StillWindow {
  public:
   enum class Result : uint8_t { kCollecting, kStill, kMoved };
-  explicit StillWindow(uint8_t samples = 100, float max_span = 0.5f) : samples_(samples), max_span_(max_span) {}
+  // kMoved as soon as an axis' range exceeds kMaxStillSpan_m_s2 (the next sample starts a new
+  // window); kStill after a full window within it. The means are those of the window that just
+  // ended still, until the next add().
   Result add(const quad::Vec3f& v);
-  quad::Vec3f mean() const { return mean_; }
+  quad::Vec3f mean() const;
   // The means of the window's first and second halves (their difference shows a slow drift).
-  quad::Vec3f first_half_mean() const { return half_[0]; }
-  quad::Vec3f second_half_mean() const { return half_[1]; }
+  quad::Vec3f first_half_mean() const;
+  quad::Vec3f second_half_mean() const;
   float span() const { return span_; }   // the largest axis range of the window so far
   void restart() { n_ = 0; }
 
  private:
-  quad::Vec3f sum_ = {0, 0, 0}, min_ = {0, 0, 0}, max_ = {0, 0, 0}, mean_ = {0, 0, 0};
-  quad::Vec3f half_sum_ = {0, 0, 0}, half_[2] = {{0, 0, 0}, {0, 0, 0}};
-  float span_ = 0;
-  uint8_t n_ = 0;
-  uint8_t samples_;
-  float max_span_;
+  quad::Vec3f sum_, half_sum_, min_, max_;
+  float span_;
+  uint8_t n_;
 };
 
-constexpr float kMaxStillSpan_m_s2 = 0.6f;   // ADXL345 noise at 100 Hz is ~0.04 m/s^2 rms
 constexpr float kMaxLevelTrim_rad = 0.2618f;  // 15 deg
 constexpr float kMaxAccelOffset_m_s2 = 3.0f;
 constexpr float kMinAccelScale = 0.8f, kMaxAccelScale = 1.25f;
@@ -339,7 +354,8 @@ class Session {
 
   enum class EscStep : uint8_t { kConfirm, kMax, kMin };
   // One procedure at a time: their working sums share the RAM.
-  struct Six {
+  struct Six {             // also the level's (faces unused)
+    StillWindow still;
     quad::Vec3f means[6], second[6];  // first and second half-window of each face
     uint8_t faces;        // bit per face done
   };
@@ -363,7 +379,6 @@ class Session {
     Work() : esc(EscStep::kConfirm) {}
   };
   Work w_;
-  StillWindow still_{100, kMaxStillSpan_m_s2};
   Procedure procedure_ = Procedure::kNone;
   uint32_t started_ms_ = 0, step_ms_ = 0;
   Event queue_[kQueue];

@@ -72,7 +72,7 @@ StillWindow::Result StillWindow::add(const quad::Vec3f& v) {
     sum_ = {0, 0, 0};
     min_ = max_ = v;
   }
-  if (n_ == samples_ / 2) half_sum_ = sum_;
+  if (n_ == kStillSamples / 2) half_sum_ = sum_;
   sum_.x += v.x; sum_.y += v.y; sum_.z += v.z;
   span_ = 0;
   for (uint8_t i = 0; i < 3; ++i) {
@@ -84,18 +84,26 @@ StillWindow::Result StillWindow::add(const quad::Vec3f& v) {
   }
   // Moved: say so at once and start the next window with the next sample, so a window begins
   // as soon as the craft is put down rather than at a fixed cadence.
-  if (span_ > max_span_) {
+  if (span_ > kMaxStillSpan_m_s2) {
     n_ = 0;
     return Result::kMoved;
   }
-  if (++n_ < samples_) return Result::kCollecting;
+  if (++n_ < kStillSamples) return Result::kCollecting;
   n_ = 0;
-  const float inv = 1.0f / samples_;
-  mean_ = {sum_.x * inv, sum_.y * inv, sum_.z * inv};
-  const float h0 = 1.0f / (samples_ / 2), h1 = 1.0f / (samples_ - samples_ / 2);
-  half_[0] = {half_sum_.x * h0, half_sum_.y * h0, half_sum_.z * h0};
-  half_[1] = {(sum_.x - half_sum_.x) * h1, (sum_.y - half_sum_.y) * h1, (sum_.z - half_sum_.z) * h1};
   return Result::kStill;
+}
+
+quad::Vec3f StillWindow::mean() const {
+  const float k = 1.0f / kStillSamples;
+  return {sum_.x * k, sum_.y * k, sum_.z * k};
+}
+quad::Vec3f StillWindow::first_half_mean() const {
+  const float k = 1.0f / (kStillSamples / 2);
+  return {half_sum_.x * k, half_sum_.y * k, half_sum_.z * k};
+}
+quad::Vec3f StillWindow::second_half_mean() const {
+  const float k = 1.0f / (kStillSamples - kStillSamples / 2);
+  return {(sum_.x - half_sum_.x) * k, (sum_.y - half_sum_.y) * k, (sum_.z - half_sum_.z) * k};
 }
 
 int8_t face_of(const quad::Vec3f& m) {

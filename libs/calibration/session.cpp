@@ -60,7 +60,7 @@ void Session::start(Procedure p, const Inputs& in) {
     return;
   }
   started_ms_ = step_ms_ = in.now_ms;
-  still_.restart();
+  w_.six.still.restart();
   moving_reported_ = false;
   memset((void*)&w_, 0, sizeof w_);  // plain sums and flags
   switch (p) {
@@ -148,14 +148,14 @@ quad::Vec3f scaled_accel(const quad::Vec3f& a, const Calibration& c, bool use_of
 
 void Session::update_level(const Inputs& in, Calibration& cal) {
   if (!(in.fresh & quad::kSensorAccel)) return;
-  const StillWindow::Result r = still_.add(scaled_accel(in.raw->accel_m_s2, cal, true));
+  const StillWindow::Result r = w_.six.still.add(scaled_accel(in.raw->accel_m_s2, cal, true));
   if (r == StillWindow::Result::kMoved) {
     if (!moving_reported_) emit(Message::kMoved);
     moving_reported_ = true;
     return;
   }
   if (r != StillWindow::Result::kStill) return;
-  const quad::Vec3f m = still_.mean();
+  const quad::Vec3f m = w_.six.still.mean();
   const float n = sqrtf(m.x * m.x + m.y * m.y + m.z * m.z);
   const quad::Vec3f up = {m.x / n, m.y / n, m.z / n};
   figures_.trim_roll_rad = atan2f(-up.y, -up.z);
@@ -173,14 +173,14 @@ void Session::update_level(const Inputs& in, Calibration& cal) {
 
 void Session::update_six(const Inputs& in, Calibration& cal) {
   if (!(in.fresh & quad::kSensorAccel)) return;
-  const StillWindow::Result r = still_.add(in.raw->accel_m_s2);  // raw: this is what it fits
+  const StillWindow::Result r = w_.six.still.add(in.raw->accel_m_s2);  // raw: this is what it fits
   if (r == StillWindow::Result::kMoved) {
     if (!moving_reported_) emit(Message::kMoved);
     moving_reported_ = true;
     return;
   }
   if (r != StillWindow::Result::kStill) return;
-  const int8_t face = face_of(still_.mean());
+  const int8_t face = face_of(w_.six.still.mean());
   if (face < 0) return;  // between faces, still: wait
   if (w_.six.faces & (1u << face)) {
     if (moving_reported_) emit(Message::kFaceRepeated, (uint8_t)face);  // once per visit
@@ -188,8 +188,8 @@ void Session::update_six(const Inputs& in, Calibration& cal) {
     return;
   }
   moving_reported_ = false;
-  w_.six.means[face] = still_.first_half_mean();
-  w_.six.second[face] = still_.second_half_mean();
+  w_.six.means[face] = w_.six.still.first_half_mean();
+  w_.six.second[face] = w_.six.still.second_half_mean();
   w_.six.faces |= (uint8_t)(1u << face);
   uint8_t n = 0;
   for (uint8_t b = w_.six.faces; b; b &= (uint8_t)(b - 1)) ++n;

@@ -103,6 +103,9 @@ const char* refusal_name(uint32_t b) {
     case kTumbled: return PSTR("tumbled");
     case kLanded: return PSTR("landed");
     case kFailsafeLatched: return PSTR("failsafe-latched");
+    case kAccelCalibrated: return PSTR("accel-not-calibrated");
+    case kEscCalibrated: return PSTR("esc-not-calibrated");
+    case kNotCalibrating: return PSTR("calibrating");
     default: return PSTR("?");
   }
 }
@@ -166,6 +169,9 @@ uint32_t conditions(const Observations& o, const Limits& l) {
   if (o.motor_output_ok) c |= kMotorOutputOk;
   if (o.battery_ok) c |= kBatteryOk;
   if (o.battery_critical) c |= kBatteryCritical;
+  if (o.accel_calibrated) c |= kAccelCalibrated;
+  if (o.esc_calibrated) c |= kEscCalibrated;
+  if (!o.calibrating) c |= kNotCalibrating;
   return c;
 }
 

@@ -62,6 +62,10 @@ enum Condition : uint32_t {
   kTumbled = 1ul << 17,          // kTumbleTilt for tumble_ms
   kLanded = 1ul << 18,           // armed (pilot flying) with the throttle low for landed_ms
   kFailsafeLatched = 1ul << 19,  // the failsafe's cause does not recover (sensor, battery)
+  // Field calibration (libs/calibration): "not calibrated" where it matters.
+  kAccelCalibrated = 1ul << 20,  // level or six-position done (or not required, config.h)
+  kEscCalibrated = 1ul << 21,    // the ESCs were taught the throttle range (or not required)
+  kNotCalibrating = 1ul << 22,   // no calibration procedure running (the ESC one drives the motors)
 };
 constexpr uint32_t kDerivedConditions =
     kHoldExpired | kDescendExpired | kRcRecovered | kTumbled | kLanded | kFailsafeLatched;
@@ -69,7 +73,8 @@ constexpr uint32_t kDerivedConditions =
 // Everything arming needs; each missing one is a refusal reason.
 constexpr uint32_t kArmingConditions = kRcLinkOk | kThrottleLow | kAttitudeLevel | kImuHealthy |
                                        kGyroCalibrated | kBootSettled | kLoopHealthy |
-                                       kMotorOutputOk | kKillChannelOk | kBatteryOk;
+                                       kMotorOutputOk | kKillChannelOk | kBatteryOk | kAccelCalibrated |
+                                       kEscCalibrated | kNotCalibrating;
 
 // Why the last transition happened (and, in a failsafe, its cause).
 enum class Reason : uint8_t {
@@ -134,6 +139,9 @@ struct Observations {
   bool motor_output_ok;
   bool battery_ok;           // battery::Monitor::ok_to_arm()
   bool battery_critical;     // battery::Monitor::critical()
+  bool accel_calibrated;     // calibration::accel_ready()
+  bool esc_calibrated;       // calibration::esc_ready()
+  bool calibrating;          // calibration::Session::active()
 };
 struct Limits {
   float throttle_low_collective;

@@ -65,6 +65,14 @@ Status load(const Record& r, void* data) {
   return Status::kOk;
 }
 
+void encode(const Record& r, const void* data, uint8_t* out) {
+  header_of(r, out);
+  memcpy(out + kHeaderBytes, data, r.size);
+  const uint16_t crc = record_crc(r, data);
+  out[kHeaderBytes + r.size] = (uint8_t)crc;
+  out[kHeaderBytes + r.size + 1] = (uint8_t)(crc >> 8);
+}
+
 bool save_blocking(const Record& r, const void* data) {
   if (!in_range(r)) return false;
   uint8_t h[kHeaderBytes];

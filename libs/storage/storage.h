@@ -57,6 +57,9 @@ Status load(const Record& record, void* data);
 bool save_blocking(const Record& record, const void* data);
 // CRC-16/CCITT (init 0xFFFF) of a record's header and data as it would be stored.
 uint16_t record_crc(const Record& record, const void* data);
+// The record's bytes as they lie in the EEPROM (footprint() of them), for host tools that
+// prepare an EEPROM image (the simulator's, a test's).
+void encode(const Record& record, const void* data, uint8_t* out);
 
 // Saves a record a byte at a time from the loop.
 class Writer {

@@ -97,7 +97,8 @@ TEST_F(Fits, SixPositionRecoversOffsetAndScaleOverNoiseSeeds) {
     for (int k = 0; k < 6; ++k) {
       // The craft placed on each face, 3 deg off square (a real table and a real hand).
       const Mat3 r = mul(face_rotation(k), mul(rot_x(0.05 * ((seed + k) % 3 - 1.0)), rot_y(0.04)));
-      calibration::StillWindow w(100, calibration::kMaxStillSpan_m_s2);
+      calibration::StillWindow w;
+      w.restart();
       calibration::StillWindow::Result res;
       int n = 0;
       do {  // the first window may still hold the sample of the previous face
@@ -138,7 +139,8 @@ TEST_F(Fits, SixPositionRefusesImplausibleFaces) {
 
 TEST_F(Fits, AStillWindowRefusesMotion) {
   board.accel.set_noise_m_s2(0.05, 3);
-  calibration::StillWindow w(100, calibration::kMaxStillSpan_m_s2);
+  calibration::StillWindow w;
+  w.restart();
   calibration::StillWindow::Result res;
   int n = 0;
   do {

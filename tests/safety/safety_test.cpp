@@ -408,7 +408,8 @@ TEST(ResetRecord, ResumesArmedOnlyAfterAWatchdogResetInFlight) {
 TEST(Conditions, FromMeasuredValues) {
   const float deg = 3.14159265f / 180.0f;
   const safety::Limits limits = safety::make_limits(0.05f, 25 * deg, 60 * deg, 4000);
-  safety::Observations o = {true, true, false, true, 0.0f, true, 0, 0, 0x0F, true, 5000, true, true, true, false};
+  safety::Observations o = {true, true, false, true, 0.0f, true, 0, 0, 0x0F, true, 5000, true, true, true, false,
+                            true, true, false};
   EXPECT_EQ(safety::conditions(o, limits), kGood | safety::kArmRequest);
   o.collective = 0.06f;
   o.roll_rad = 30 * deg;
@@ -431,6 +432,26 @@ TEST(Conditions, FromMeasuredValues) {
   EXPECT_FALSE(c & (safety::kTumbleTilt | safety::kAttitudeLevel));
   o.imu_healthy = 0x03;  // compass and baro are not flight-critical
   EXPECT_TRUE(safety::conditions(o, limits) & safety::kImuHealthy);
+}
+
+TEST(Conditions, NotCalibratedAndCalibratingRefuseArming) {
+  const float deg = 3.14159265f / 180.0f;
+  const safety::Limits limits = safety::make_limits(0.05f, 25 * deg, 60 * deg, 4000);
+  safety::Observations o = {true, true, false, true, 0.0f, true, 0, 0, 0x0F, true, 5000, true, true, true, false,
+                            false, false, true};
+  const uint32_t c = safety::conditions(o, limits);
+  EXPECT_EQ(safety::arming_blockers(c),
+            safety::kAccelCalibrated | safety::kEscCalibrated | safety::kNotCalibrating);
+  EXPECT_STREQ(safety::refusal_name(safety::kAccelCalibrated), "accel-not-calibrated");
+  EXPECT_STREQ(safety::refusal_name(safety::kEscCalibrated), "esc-not-calibrated");
+  EXPECT_STREQ(safety::refusal_name(safety::kNotCalibrating), "calibrating");
+  // The arming row of the table: refused with any of them missing.
+  safety::Supervisor s;
+  s.update(c | safety::kArmRequest, 0.0f, 10);
+  EXPECT_EQ(s.state(), State::kDisarmed);
+  EXPECT_EQ(s.last_refusal(), safety::kAccelCalibrated | safety::kEscCalibrated | safety::kNotCalibrating);
+  s.update(kGood | safety::kArmRequest, 0.0f, 10);
+  EXPECT_EQ(s.state(), State::kArmed);
 }
 
 TEST(ResetRecord, RefreshedEveryIterationAndRecalledAfterAWatchdogReset) {

@@ -194,6 +194,16 @@ TEST_F(StorageTest, APowerLossMidWriteGivesBadCrcNotAMixedRecord) {
   EXPECT_EQ(storage::load(kRecord, &out), storage::Status::kBadCrc);
 }
 
+TEST_F(StorageTest, AnEncodedImageLoads) {
+  Data in = sample();
+  uint8_t image[storage::footprint(kRecord)];
+  storage::encode(kRecord, &in, image);
+  memcpy(hal::fake::eeprom_cells() + kRecord.address, image, sizeof image);
+  Data out = defaults();
+  ASSERT_EQ(storage::load(kRecord, &out), storage::Status::kOk);
+  EXPECT_EQ(0, memcmp(&in, &out, sizeof in));
+}
+
 TEST_F(StorageTest, StatusNamesAreDistinct) {
   EXPECT_STREQ(storage::status_name(storage::Status::kOk), "ok");
   EXPECT_STREQ(storage::status_name(storage::Status::kBlank), "blank");
