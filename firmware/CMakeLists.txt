@@ -2,8 +2,8 @@
 # build over budget, the flash target, and the benchmark image. On the host: the same bring-up,
 # loop and wiring as a library (firmware_app) over the host HAL, for the end-to-end tests.
 set(QUAD_FIRMWARE_LIBS hal scheduler textfmt quad_types receiver safety battery stick_mapping
-    imu attitude filters control mixer chirp gps nav airframe logger)
-set(QUAD_FIRMWARE_SOURCES app.cpp console.cpp flight.cpp log_task.cpp report.cpp)
+    imu attitude filters control mixer chirp gps nav airframe logger storage calibration)
+set(QUAD_FIRMWARE_SOURCES app.cpp cal_console.cpp console.cpp flight.cpp log_task.cpp report.cpp)
 
 if(NOT QUAD_TARGET_AVR)
   add_library(firmware_app STATIC ${QUAD_FIRMWARE_SOURCES})

@@ -51,6 +51,7 @@ const char kNameLog[] PROGMEM = "log";
 const char kNameNav[] PROGMEM = "nav";
 const char kNameLed[] PROGMEM = "led";
 const char kNameBattery[] PROGMEM = "battery";
+const char kNameCalibration[] PROGMEM = "calibration";
 const char kNameReportFlight[] PROGMEM = "report-flight";
 const char kNameReportSafety[] PROGMEM = "report-safety";
 const char kNameReportLoop[] PROGMEM = "report-loop";
@@ -65,6 +66,7 @@ const sched::TaskSpec kTasks[] = {
     {flight::nav_task, config::kNavHz, 3000, kNameNav},
     {flight::led_task, 10, 100, kNameLed},
     {flight::battery_task, config::kBatteryHz, 300, kNameBattery},  // 213 us worst in quad-sitl
+    {flight::calibration_task, config::kLoopHz, 1000, kNameCalibration},  // console, gestures, EEPROM
     // Three lines on consecutive ticks (the scheduler staggers equal rates by table position), so
     // each fits the console's 128-byte ring.
     {task_report_flight, config::kReportHz, 4000, kNameReportFlight},

@@ -7,6 +7,7 @@
 
 #include "airframe.h"
 #include "battery.h"
+#include "calibration.h"
 #include "chirp.h"
 #include "gps.h"
 #include "hal/adc.h"
@@ -22,6 +23,7 @@
 #include "receiver.h"
 #include "safety.h"
 #include "stick_mapping.h"
+#include "storage.h"
 
 namespace config {
 
@@ -79,7 +81,8 @@ constexpr hal::gpio::Pin kLedPin = {hal::gpio::Port::B, 7};
 
 // ---- receiver (Spektrum AR6255 on A8..A13) ----------------------------------------------------
 // Sticks: libs/stick_mapping's calibration (the paper's 1024..2048 us, centre 1536 us, +-45 deg,
-// +-135 deg/s). Change endpoints per channel here after calibrating your transmitter.
+// +-135 deg/s): the defaults until a transmitter calibration ("cal rc" or its stick gesture,
+// docs/calibration.md) stores the measured ends and centres in the EEPROM.
 // (constexpr, so the static_asserts below see the calibration; not a constexpr object, which
 // avr-gcc would keep a copy of in SRAM.)
 constexpr stick_mapping::Config stick_config() { return stick_mapping::Config(); }
@@ -234,6 +237,18 @@ inline void load_mission(nav::Mission& mission) {
   (void)mission;
   // mission.add(nav::Waypoint{{373352000, -1218811000}, 10.0f, 3.0f});
 }
+
+// ---- field calibration (libs/calibration, docs/calibration.md) --------------------------------
+// Arming is refused ("accel-not-calibrated", "esc-not-calibrated") until these are done: a level
+// board is what the arming tilt check and the level the craft holds rely on, and ESCs that were
+// never taught the range start at different pulses (the craft yaws or tips on take-off).
+constexpr bool kArmNeedsAccelCalibration = true;
+constexpr bool kArmNeedsEscCalibration = true;
+// The range the ESC sequence teaches: the mixer's (airframe.h).
+constexpr uint16_t kEscCalibrationMin_us = (uint16_t)airframe::kPulseMin_us;
+constexpr uint16_t kEscCalibrationMax_us = (uint16_t)airframe::kPulseMax_us;
+constexpr uint8_t kConsoleBytesPerLoop = 8;   // console commands: 115200 baud is ~115 bytes a loop
+static_assert(storage::fits(calibration::kRecord, hal::board::kEepromBytes), "the EEPROM map must fit the chip");
 
 // ---- SD card flight log (libs/logger, firmware/log_task.cpp) --------------------------------
 // One file per power-up, created at start-up (docs/logging.md says why). The ring: 4 x 512

@@ -6,6 +6,8 @@
 
 #include "attitude.h"
 #include "battery.h"
+#include "cal_console.h"
+#include "calibration.h"
 #include "chirp.h"
 #include "config.h"
 #include "console.h"
@@ -25,6 +27,7 @@
 #include "receiver.h"
 #include "safety.h"
 #include "stick_mapping.h"
+#include "storage.h"
 
 static_assert(sizeof(safety::ResetRecord) <= hal::system::kRetainedBytes,
               "the reset record must fit the RAM the start-up code leaves alone");
@@ -70,6 +73,16 @@ struct Flight {
   quad::MotorPulses pulses = {{1000, 1000, 1000, 1000}};
   bool esc_ok = false;
   bool loop_healthy = true;
+
+  // ---- field calibration (the EEPROM record, its use and the procedures) ----
+  calibration::Calibration cal = calibration::defaults(config::stick_config(), config::kEscCalibrationMin_us,
+                                                       config::kEscCalibrationMax_us);
+  calibration::Corrector corrector;
+  calibration::Session cal_session;
+  calibration::GestureDetector gesture;
+  calibration::CommandReader commands;
+  storage::Writer cal_writer;
+  uint32_t conditions = 0;  // the last iteration's safety conditions (throttle low for the session)
 
   // ---- position ----
   gps::NmeaParser gps;
@@ -122,7 +135,9 @@ uint32_t observed_conditions() {
   const safety::Observations o = {
       g.receiver.link_ok(), g.ch6.channel_ok, g.ch6.kill, g.arm_request, g.pilot.collective,
       g.estimating, a.roll_rad, a.pitch_rad, g.imu.healthy(), g.bias_known, g.now_ms,
-      g.loop_healthy, g.esc_ok, g.battery.ok_to_arm(), g.battery.critical()};
+      g.loop_healthy, g.esc_ok, g.battery.ok_to_arm(), g.battery.critical(),
+      calibration::accel_ready(g.cal, config::kArmNeedsAccelCalibration),
+      calibration::esc_ready(g.cal, config::kArmNeedsEscCalibration), g.cal_session.active()};
   return safety::conditions(o, g.limits);
 }
 
@@ -131,6 +146,20 @@ void start_estimator() {
   g.estimator.reset(g.sample);
   g.estimating = true;
   g.last_sample_us = g.sample.t_us;
+}
+
+calibration::Inputs cal_inputs() {
+  return calibration::Inputs{g.now_ms, g.supervisor.armed(), (g.conditions & safety::kThrottleLow) != 0,
+                             g.receiver.link_ok(), &g.receiver.pulses(), &g.sample, g.imu.fresh(), g.imu.healthy()};
+}
+
+// The stored calibration into everything that uses it (at start-up and after a procedure).
+void apply_calibration() {
+  g.corrector.configure(g.cal);
+  g.sticks.configure(calibration::stick_config(g.cal, config::stick_config()));
+  attitude::Estimator::Config est;
+  est.heading.declination_rad = g.cal.declination_rad;  // the hard and soft iron: the corrector's
+  g.estimator.configure(est);
 }
 
 // The loop's heartbeat in retained RAM: what a restore after a watchdog reset needs.
@@ -175,10 +204,10 @@ void init() {
     console::newline();
     console::drain();
   }
-  attitude::Estimator::Config est;
-  g.estimator.configure(est);
+  const storage::Status stored = storage::load(calibration::kRecord, &g.cal);
+  cal_console::loaded(stored, g.cal);
+  apply_calibration();
 
-  g.sticks.configure(config::stick_config());
   g.law.init();
   console::text_P(PSTR("control law "));
   console::text_P(control::ActiveLaw::name_P());
@@ -210,6 +239,8 @@ void set_loop_healthy(bool healthy) { g.loop_healthy = healthy; }
 void sensors_task() {
   g.imu.fetch(hal::clock::now_us());
   g.imu.get(g.sample);
+  g.cal_session.update(cal_inputs(), g.cal);  // a running calibration sees the raw sample
+  g.corrector.apply(g.sample);
   g.ever_healthy |= g.imu.healthy();
   const uint8_t need = quad::kSensorAccel | quad::kSensorGyro;
   if (!g.estimating) {
@@ -247,7 +278,8 @@ void radio_task() {
 
 void control_task() {
   const bool was_armed = g.supervisor.armed();
-  g.supervisor.update(observed_conditions(), g.pilot.collective, config::kLoopDt_ms);
+  g.conditions = observed_conditions();
+  g.supervisor.update(g.conditions, g.pilot.collective, config::kLoopDt_ms);
   g.arm_request = false;
   const bool armed = g.supervisor.armed();
   if (armed && !was_armed) g.law.reset();  // bumpless start from the current state
@@ -275,10 +307,39 @@ void control_task() {
   g.sweep.add_to(u);
   g.doublet.add_to(u);
   g.pulses = g.mixer.mix(u, armed);
+  g.cal_session.esc_override(g.pulses, g.cal);  // the ESC range sequence (never armed)
   hal::esc::write_us(g.pulses.pulse_us);
   g.flown_sp = sp;
   g.flown_u = u;
   refresh_record(sp.collective);
+}
+
+// Console commands, stick gestures, the session's messages (one a loop: the TX ring is 128
+// bytes) and saving a changed calibration a byte per loop.
+void calibration_task() {
+  const calibration::Inputs in = cal_inputs();
+  for (uint8_t n = 0; n < config::kConsoleBytesPerLoop; ++n) {
+    const int16_t c = hal::uart::read(config::kConsolePort);
+    if (c < 0) break;
+    const calibration::Command cmd = g.commands.feed((uint8_t)c);
+    if (cmd.kind == calibration::CommandKind::kShow) {
+      cal_console::show(g.cal);
+    } else if (cmd.kind == calibration::CommandKind::kUnknown) {
+      cal_console::unknown_command();
+    } else if (cmd.kind != calibration::CommandKind::kNone) {
+      g.cal_session.command(cmd, in, g.cal);
+    }
+  }
+  g.cal_session.start(g.gesture.update(g.receiver.pulses().pulse_us, g.supervisor.armed(), g.ch6.kill,
+                                       g.receiver.link_ok(), config::kLoopDt_ms),
+                      in);
+  calibration::Event e;
+  if (g.cal_session.next_event(e)) cal_console::event(e, g.cal_session.figures(), g.cal);
+  if (g.cal_session.take_changed()) {
+    apply_calibration();
+    g.cal_writer.begin(calibration::kRecord, &g.cal);
+  }
+  g.cal_writer.step();
 }
 
 // 10 Hz: one conversion of the pack's pin per run, started in the previous one.
@@ -371,6 +432,9 @@ Status status() {
   s.position_valid = g.position_valid;
   s.north_m = g.kalman.north_m();
   s.east_m = g.kalman.east_m();
+  s.calibration_done = g.cal.done;
+  s.calibrating = g.cal_session.active();
+  s.calibration_saving = g.cal_writer.busy();
   return s;
 }
 

@@ -7,6 +7,8 @@
 //   control: arming/failsafe supervisor -> setpoints (pilot, failsafe, navigator, script)
 //            -> control law (control::ActiveLaw) -> script on U -> mixer -> ESC pulses
 //   gps:     USART2 bytes -> NMEA parser -> Kalman position update
+//   calibration: console commands and stick gestures -> calibration::Session (which sees the
+//            raw IMU sample in the sensors task, before calibration::Corrector) -> EEPROM record
 // and at 10 Hz the navigator (Kalman predict with earth-frame acceleration, mission steering) and
 // the battery monitor (ADC0). Every iteration ends with the reset record refreshed.
 #pragma once
@@ -41,6 +43,7 @@ void gps_task();
 void nav_task();
 void led_task();
 void battery_task();
+void calibration_task();
 
 // What the status report shows (and the log records).
 struct Status {
@@ -70,6 +73,9 @@ struct Status {
   uint16_t gps_failed_checksums;
   bool position_valid;
   float north_m, east_m;
+  uint8_t calibration_done;    // calibration::Done bits of the stored record
+  bool calibrating;            // a calibration procedure runs
+  bool calibration_saving;     // the record is being written to the EEPROM
 };
 Status status();
 

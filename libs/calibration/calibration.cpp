@@ -102,7 +102,9 @@ Procedure gesture_of(const uint16_t* p) {
   return Procedure::kNone;
 }
 
-Procedure GestureDetector::update(const uint16_t* pulse_us, bool allowed, uint16_t dt_ms) {
+Procedure GestureDetector::update(const uint16_t* pulse_us, bool armed, bool kill_switch_on, bool rc_link,
+                                  uint16_t dt_ms) {
+  const bool allowed = !armed && kill_switch_on && rc_link;
   const Procedure now = allowed ? gesture_of(pulse_us) : Procedure::kNone;
   if (now != held_) {
     held_ = now;

@@ -228,8 +228,9 @@ constexpr uint16_t kGestureHold_ms = 1000;
 Procedure gesture_of(const uint16_t pulse_us[quad::kReceiverChannels]);
 class GestureDetector {
  public:
-  // allowed: disarmed with channel 6 in kill and the link up. Fires once per holding.
-  Procedure update(const uint16_t pulse_us[quad::kReceiverChannels], bool allowed, uint16_t dt_ms);
+  // Gestures count only disarmed, with channel 6 in kill and the link up. Fires once per holding.
+  Procedure update(const uint16_t pulse_us[quad::kReceiverChannels], bool armed, bool kill_switch_on,
+                   bool rc_link, uint16_t dt_ms);
 
  private:
   Procedure held_ = Procedure::kNone;

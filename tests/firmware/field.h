@@ -4,15 +4,20 @@
 #pragma once
 
 #include <algorithm>
+#include <cstring>
 #include <string>
+#include <vector>
 
 #include "app.h"
+#include "calibration.h"
 #include "config.h"
 #include "fake_hal.h"
 #include "flight.h"
 #include "gy80_board.h"
 #include "hal/clock.h"
+#include "hal/eeprom.h"
 #include "hal/esc_pwm.h"
+#include "storage.h"
 
 namespace field {
 
@@ -41,9 +46,29 @@ class Field {
   // The chips' own time runs on across resets of the MCU (whose clock restarts at 0).
   uint64_t board_offset_us = 0;
 
+  // What the EEPROM holds at the next power_up(): a board calibrated on the bench (level and ESC
+  // range done, identity corrections: the chip models are ideal unless a test gives them
+  // errors), an erased chip, or whatever the last run left (a power cycle).
+  enum class Eeprom { kCalibrated, kBlank, kKeep };
+  Eeprom eeprom = Eeprom::kCalibrated;
+  static calibration::Calibration bench_calibration() {
+    calibration::Calibration c = calibration::defaults(config::stick_config(), config::kEscCalibrationMin_us,
+                                                       config::kEscCalibrationMax_us);
+    c.done = calibration::kDoneLevel | calibration::kDoneEsc;
+    return c;
+  }
+  // The record as the firmware would find it (status kBlank when there is none).
+  storage::Status stored(calibration::Calibration& out) const { return storage::load(calibration::kRecord, &out); }
+
   void power_up(bool with_imu = true) {
     board_offset_us += hal::fake::clock_total_ticks() / 2;
+    std::vector<uint8_t> cells(hal::fake::eeprom_cells(), hal::fake::eeprom_cells() + hal::eeprom::kSizeBytes);
     hal::fake::reset();
+    if (eeprom == Eeprom::kKeep) std::memcpy(hal::fake::eeprom_cells(), cells.data(), cells.size());
+    if (eeprom == Eeprom::kCalibrated) {
+      const calibration::Calibration c = bench_calibration();
+      storage::encode(calibration::kRecord, &c, hal::fake::eeprom_cells() + calibration::kRecord.address);
+    }
     set_battery_v(battery_v);
     board.set_specific_force_m_s2({0.0f, 0.0f, -9.80665f});  // level and still
     board.set_rates_rad_s({0.0f, 0.0f, 0.0f});
@@ -105,6 +130,16 @@ class Field {
   void next_frame() {
     long first = iteration;
     while (iteration == first || iteration % 2 != 1) step();
+  }
+  // A line typed on the console (USART0).
+  void type(const std::string& line) { hal::fake::uart_receive(0, line + "\r\n"); }
+  // Runs until the calibration record is written (at most `seconds`).
+  bool run_until_saved(double seconds = 5.0) {
+    for (long n = (long)(seconds * 100); n > 0; --n) {
+      step();
+      if (!flight::status().calibration_saving && !flight::status().calibrating) return true;
+    }
+    return false;
   }
   void run_s(double seconds) {
     for (long n = (long)(seconds * 100); n > 0; --n) step();
