@@ -195,7 +195,8 @@ class EllipsoidFit {
   uint32_t bins_;
   uint16_t n_;
 };
-constexpr uint8_t kMinCoverageBins = 20;
+constexpr uint8_t kMinCoverageBins = 20;   // "cal done" or the timeout fit from here on
+constexpr uint8_t kAutoFinishBins = 24;    // the procedure fits by itself from here on
 constexpr float kMaxCompassResidual = 0.05f;
 constexpr float kMaxSoftIronRatio = 1.6f;
 constexpr float kMinField_gauss = 0.1f, kMaxField_gauss = 1.5f;

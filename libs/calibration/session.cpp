@@ -222,15 +222,15 @@ void Session::update_compass(const Inputs& in, Calibration& cal, bool finish_now
     const uint8_t cov = c.fit.coverage();
     if (cov != c.last_coverage && (cov % 4 == 0 || cov == 26)) emit(Message::kCoverage, cov);
     c.last_coverage = cov;
-    if (cov < 26 || c.fit.count() < 2 * kMinCompassSamples) return;  // every direction seen: enough
+    if (cov < kAutoFinishBins || c.fit.count() < 2 * kMinCompassSamples) return;  // seen enough: fit
   }
   figures_.coverage = c.fit.coverage();
-  if (c.fit.count() < kMinCompassSamples) {
-    finish(Message::kFailed, Failure::kTooFewSamples);
-    return;
-  }
   if (figures_.coverage < kMinCoverageBins) {
     finish(Message::kFailed, Failure::kCoverage);
+    return;
+  }
+  if (c.fit.count() < kMinCompassSamples) {
+    finish(Message::kFailed, Failure::kTooFewSamples);
     return;
   }
   const EllipsoidFit::Result r = c.fit.solve();

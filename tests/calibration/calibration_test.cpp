@@ -123,13 +123,17 @@ TEST(Gestures, FireOnceAfterASecondAndOnlyWhenAllowed) {
   calibration::GestureDetector g;
   const uint16_t p[6] = {1100, 1500, 1100, 1100, 1100, 1100};
   int fired = 0;
-  for (int i = 0; i < 99; ++i) fired += g.update(p, true, 10) != Procedure::kNone;
+  for (int i = 0; i < 99; ++i) fired += g.update(p, false, true, true, 10) != Procedure::kNone;
   EXPECT_EQ(fired, 0);
-  EXPECT_EQ(g.update(p, true, 10), Procedure::kLevel);
-  for (int i = 0; i < 300; ++i) fired += g.update(p, true, 10) != Procedure::kNone;
+  EXPECT_EQ(g.update(p, false, true, true, 10), Procedure::kLevel);
+  for (int i = 0; i < 300; ++i) fired += g.update(p, false, true, true, 10) != Procedure::kNone;
   EXPECT_EQ(fired, 0) << "held on: once";
-  calibration::GestureDetector armed;
-  for (int i = 0; i < 300; ++i) fired += armed.update(p, false, 10) != Procedure::kNone;
+  calibration::GestureDetector armed, run, no_link;
+  for (int i = 0; i < 300; ++i) {
+    fired += armed.update(p, true, true, true, 10) != Procedure::kNone;
+    fired += run.update(p, false, false, true, 10) != Procedure::kNone;  // channel 6 in run
+    fired += no_link.update(p, false, true, false, 10) != Procedure::kNone;
+  }
   EXPECT_EQ(fired, 0);
 }
 

@@ -13,6 +13,7 @@ set_tests_properties(firmware.flash_target_runs_avrdude_as_documented firmware.s
 # The firmware's bring-up, loop and wiring on the host HAL with the GY-80 chip models.
 quad_gtest(firmware_app_test SOURCES firmware_app_test.cpp LIBS firmware_app quad_devices)
 quad_gtest(firmware_safety_test SOURCES firmware_safety_test.cpp LIBS firmware_app quad_devices)
+quad_gtest(firmware_calibration_test SOURCES firmware_calibration_test.cpp LIBS firmware_app quad_devices)
 # The invariants next to the configuration: a config.h that breaks one does not compile.
 get_directory_property(_board_defs COMPILE_DEFINITIONS)
 string(REPLACE ";" "|" _board_defs "${_board_defs}")
