@@ -24,13 +24,11 @@ void face(uint8_t f) {
 }
 
 void done_list(uint8_t done) {
-  const struct { uint8_t bit; const char* name; } kNames[] = {
-      {calibration::kDoneLevel, PSTR(" level")},     {calibration::kDoneSixPosition, PSTR(" accel")},
-      {calibration::kDoneCompass, PSTR(" compass")}, {calibration::kDoneTransmitter, PSTR(" rc")},
-      {calibration::kDoneEsc, PSTR(" esc")}};
-  for (const auto& n : kNames) {
-    if (done & n.bit) console::text_P(n.name);
-  }
+  if (done & calibration::kDoneLevel) console::text_P(PSTR(" level"));
+  if (done & calibration::kDoneSixPosition) console::text_P(PSTR(" accel"));
+  if (done & calibration::kDoneCompass) console::text_P(PSTR(" compass"));
+  if (done & calibration::kDoneTransmitter) console::text_P(PSTR(" rc"));
+  if (done & calibration::kDoneEsc) console::text_P(PSTR(" esc"));
   if (!done) console::text_P(PSTR(" nothing"));
 }
 

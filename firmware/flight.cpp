@@ -75,8 +75,7 @@ struct Flight {
   bool loop_healthy = true;
 
   // ---- field calibration (the EEPROM record, its use and the procedures) ----
-  calibration::Calibration cal = calibration::defaults(config::stick_config(), config::kEscCalibrationMin_us,
-                                                       config::kEscCalibrationMax_us);
+  calibration::Calibration cal;  // init(): the defaults, then the EEPROM's record
   calibration::Corrector corrector;
   calibration::Session cal_session;
   calibration::GestureDetector gesture;
@@ -204,6 +203,7 @@ void init() {
     console::newline();
     console::drain();
   }
+  g.cal = calibration::defaults(config::stick_config(), config::kEscCalibrationMin_us, config::kEscCalibrationMax_us);
   const storage::Status stored = storage::load(calibration::kRecord, &g.cal);
   cal_console::loaded(stored, g.cal);
   apply_calibration();

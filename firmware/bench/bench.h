@@ -34,6 +34,7 @@ void bench_estimation_cases();
 void bench_control_cases();
 void bench_gps_cases();
 void bench_logger_cases();
+void bench_calibration_cases();
 
 // Runs the body (the rest of the arguments: commas inside it are fine) `reps` times between the
 // markers; bench_i counts the repetitions.

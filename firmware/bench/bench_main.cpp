@@ -25,6 +25,7 @@ int main() {
   bench_control_cases();
   bench_gps_cases();
   bench_logger_cases();
+  bench_calibration_cases();
   bench::end_of_run();
   for (;;) {
   }

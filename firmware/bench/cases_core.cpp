@@ -89,7 +89,7 @@ void bench_core_cases() {
   });
   // The per-iteration inputs: conditions from values (one tilt: two cosf).
   safety::Observations obs = {true, true, false, false, 0.5f, true, 0.1f, -0.05f, 0x0F, true, 10000,
-                              true, true, true, false};
+                              true, true, true, false, true, true, false};
   const safety::Limits limits = safety::make_limits(0.05f, 0.436f, 1.047f, 4000);
   BENCH_CASE("safety.conditions", 100, {
     obs.roll_rad = g_dt * 10.0f;

@@ -2,7 +2,6 @@
 #include "calibration.h"
 
 #include <math.h>
-#include <stdlib.h>
 #include <string.h>
 
 #include "hal/progmem.h"
@@ -147,6 +146,33 @@ uint8_t word(const char* s, uint8_t& pos) {
 bool is(const char* s, uint8_t pos, uint8_t n, const char* progmem_word) {
   return strlen_P(progmem_word) == n && strncmp_P(s + pos, progmem_word, n) == 0;
 }
+// "-12.5", "3", "+0.25": digits with an optional sign and point, nothing else (no strtod:
+// it costs 700 bytes of flash and errno's RAM).
+bool parse_decimal(const char* s, uint8_t n, float& out) {
+  uint8_t i = 0;
+  bool negative = false;
+  if (i < n && (s[i] == '-' || s[i] == '+')) negative = s[i++] == '-';
+  float value = 0, scale = 1;
+  bool digits = false, point = false;
+  for (; i < n; ++i) {
+    const char ch = s[i];
+    if (ch == '.' && !point) {
+      point = true;
+    } else if (ch >= '0' && ch <= '9') {
+      digits = true;
+      if (point) {
+        scale *= 0.1f;
+        value += (float)(ch - '0') * scale;
+      } else {
+        value = value * 10.0f + (float)(ch - '0');
+      }
+    } else {
+      return false;
+    }
+  }
+  out = negative ? -value : value;
+  return digits;
+}
 }  // namespace
 
 Command parse_command(const char* line) {
@@ -156,16 +182,13 @@ Command parse_command(const char* line) {
   if (!is(line, pos, n, PSTR("cal"))) return c;
   pos = (uint8_t)(pos + n);
   n = word(line, pos);
-  struct Name { const char* word; Procedure p; };
-  const Name starts[] = {{PSTR("level"), Procedure::kLevel}, {PSTR("accel"), Procedure::kSixPosition},
-                         {PSTR("compass"), Procedure::kCompass}, {PSTR("rc"), Procedure::kTransmitter},
-                         {PSTR("esc"), Procedure::kEsc}};
-  for (const Name& s : starts) {
-    if (is(line, pos, n, s.word)) {
-      c.kind = CommandKind::kStart;
-      c.procedure = s.p;
-    }
-  }
+  c.procedure = is(line, pos, n, PSTR("level"))     ? Procedure::kLevel
+                : is(line, pos, n, PSTR("accel"))   ? Procedure::kSixPosition
+                : is(line, pos, n, PSTR("compass")) ? Procedure::kCompass
+                : is(line, pos, n, PSTR("rc"))      ? Procedure::kTransmitter
+                : is(line, pos, n, PSTR("esc"))     ? Procedure::kEsc
+                                                    : Procedure::kNone;
+  if (c.procedure != Procedure::kNone) c.kind = CommandKind::kStart;
   if (is(line, pos, n, PSTR("confirm"))) c.kind = CommandKind::kConfirm;
   if (is(line, pos, n, PSTR("done"))) c.kind = CommandKind::kDone;
   if (is(line, pos, n, PSTR("abort"))) c.kind = CommandKind::kAbort;
@@ -173,9 +196,8 @@ Command parse_command(const char* line) {
   if (is(line, pos, n, PSTR("decl"))) {
     pos = (uint8_t)(pos + n);
     n = word(line, pos);
-    char* end = nullptr;
-    const float deg = (float)strtod(line + pos, &end);
-    if (n == 0 || end != line + pos + n || !(fabsf(deg) <= 180.0f)) return c;
+    float deg;
+    if (!parse_decimal(line + pos, n, deg) || !(fabsf(deg) <= 180.0f)) return c;
     c.kind = CommandKind::kDeclination;
     c.value = deg * 0.01745329252f;
     return c;
@@ -188,59 +210,63 @@ Command parse_command(const char* line) {
 }
 
 // ---- names ----------------------------------------------------------------------------------
-const char* procedure_name(Procedure p) {
-  switch (p) {
-    case Procedure::kNone: return PSTR("none");
-    case Procedure::kLevel: return PSTR("level");
-    case Procedure::kSixPosition: return PSTR("accel");
-    case Procedure::kCompass: return PSTR("compass");
-    case Procedure::kTransmitter: return PSTR("rc");
-    case Procedure::kEsc: return PSTR("esc");
-  }
-  return PSTR("?");
-}
+// Name tables in program memory (a switch over PSTRs becomes a pointer table in SRAM).
+namespace {
+#define QUAD_NAME(id, text) const char id[] PROGMEM = text;
+QUAD_NAME(kPNone, "none")
+QUAD_NAME(kPLevel, "level")
+QUAD_NAME(kPAccel, "accel")
+QUAD_NAME(kPCompass, "compass")
+QUAD_NAME(kPRc, "rc")
+QUAD_NAME(kPEsc, "esc")
+const char* const kProcedureNames[] PROGMEM = {kPNone, kPLevel, kPAccel, kPCompass, kPRc, kPEsc};
 
-const char* failure_name(Failure f) {
-  switch (f) {
-    case Failure::kNone: return PSTR("none");
-    case Failure::kImplausible: return PSTR("implausible");
-    case Failure::kPoorFit: return PSTR("poor-fit");
-    case Failure::kCoverage: return PSTR("too-little-coverage");
-    case Failure::kTooFewSamples: return PSTR("too-few-samples");
-    case Failure::kMoved: return PSTR("moved");
-    case Failure::kNotLevel: return PSTR("not-level");
-  }
-  return PSTR("?");
-}
+QUAD_NAME(kFNone, "none")
+QUAD_NAME(kFImplausible, "implausible")
+QUAD_NAME(kFPoorFit, "poor-fit")
+QUAD_NAME(kFCoverage, "too-little-coverage")
+QUAD_NAME(kFTooFew, "too-few-samples")
+QUAD_NAME(kFMoved, "moved")
+QUAD_NAME(kFNotLevel, "not-level")
+const char* const kFailureNames[] PROGMEM = {kFNone, kFImplausible, kFPoorFit, kFCoverage, kFTooFew, kFMoved, kFNotLevel};
 
-const char* message_name(Message m) {
-  switch (m) {
-    case Message::kStarted: return PSTR("started");
-    case Message::kRefusedArmed: return PSTR("refused: armed");
-    case Message::kRefusedThrottleUp: return PSTR("refused: throttle up");
-    case Message::kRefusedBusy: return PSTR("refused: another calibration runs");
-    case Message::kRefusedNoSensor: return PSTR("refused: sensor missing");
-    case Message::kHoldStill: return PSTR("hold still");
-    case Message::kMoved: return PSTR("moved, hold still");
-    case Message::kFaceCaptured: return PSTR("face captured");
-    case Message::kFaceRepeated: return PSTR("face already done, turn to another");
-    case Message::kCoverage: return PSTR("coverage");
-    case Message::kCentresTaken: return PSTR("centres taken");
-    case Message::kMoveSticks: return PSTR("move every stick to both ends, then centre, throttle down");
-    case Message::kEscRemoveProps:
-      return PSTR("REMOVE THE PROPELLERS, unplug the battery, then 'cal confirm' (30 s)");
-    case Message::kEscMaxConnectBattery:
-      return PSTR("max out: connect the battery, after the beeps 'cal confirm' (60 s)");
-    case Message::kEscMin: return PSTR("min out");
-    case Message::kDone: return PSTR("done, saved");
-    case Message::kFailed: return PSTR("failed");
-    case Message::kTimedOut: return PSTR("timed out");
-    case Message::kAborted: return PSTR("aborted");
-    case Message::kNotRunning: return PSTR("nothing running");
-    case Message::kDeclinationSet: return PSTR("declination set, saved");
-    case Message::kCount: break;
-  }
-  return PSTR("?");
+QUAD_NAME(kMStarted, "started")
+QUAD_NAME(kMArmed, "refused: armed")
+QUAD_NAME(kMThrottle, "refused: throttle up")
+QUAD_NAME(kMBusy, "refused: another calibration runs")
+QUAD_NAME(kMNoSensor, "refused: sensor missing")
+QUAD_NAME(kMHold, "hold still")
+QUAD_NAME(kMMoved, "moved, hold still")
+QUAD_NAME(kMFace, "face captured")
+QUAD_NAME(kMFaceAgain, "face already done, turn to another")
+QUAD_NAME(kMCoverage, "coverage")
+QUAD_NAME(kMCentres, "centres taken")
+QUAD_NAME(kMSticks, "move every stick to both ends, then centre, throttle down")
+QUAD_NAME(kMProps, "REMOVE THE PROPELLERS, unplug the battery, then 'cal confirm' (30 s)")
+QUAD_NAME(kMMax, "max out: connect the battery, after the beeps 'cal confirm' (60 s)")
+QUAD_NAME(kMMin, "min out")
+QUAD_NAME(kMDone, "done, saved")
+QUAD_NAME(kMFailed, "failed")
+QUAD_NAME(kMTimedOut, "timed out")
+QUAD_NAME(kMAborted, "aborted")
+QUAD_NAME(kMNotRunning, "nothing running")
+QUAD_NAME(kMDecl, "declination set, saved")
+#undef QUAD_NAME
+const char* const kMessageNames[] PROGMEM = {
+    kMStarted, kMArmed,   kMThrottle, kMBusy, kMNoSensor, kMHold,     kMMoved,    kMFace,
+    kMFaceAgain, kMCoverage, kMCentres, kMSticks, kMProps, kMMax,  kMMin, kMDone,
+    kMFailed,  kMTimedOut, kMAborted, kMNotRunning, kMDecl};
+static_assert(sizeof(kMessageNames) / sizeof(kMessageNames[0]) == (uint8_t)Message::kCount, "one name per Message");
+static_assert(sizeof(kFailureNames) / sizeof(kFailureNames[0]) == (uint8_t)Failure::kNotLevel + 1, "one per Failure");
+static_assert(sizeof(kProcedureNames) / sizeof(kProcedureNames[0]) == (uint8_t)Procedure::kEsc + 1, "one per Procedure");
+
+const char* name_from(const char* const* table, uint8_t count, uint8_t i) {
+  return i < count ? (const char*)pgm_read_ptr(&table[i]) : PSTR("?");
 }
+}  // namespace
+
+const char* procedure_name(Procedure p) { return name_from(kProcedureNames, sizeof kProcedureNames / sizeof *kProcedureNames, (uint8_t)p); }
+const char* failure_name(Failure f) { return name_from(kFailureNames, sizeof kFailureNames / sizeof *kFailureNames, (uint8_t)f); }
+const char* message_name(Message m) { return name_from(kMessageNames, sizeof kMessageNames / sizeof *kMessageNames, (uint8_t)m); }
 
 }  // namespace calibration

@@ -116,7 +116,7 @@ class Corrector {
 
  private:
   const Calibration* c_ = nullptr;
-  float r_[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  float r_[9];  // set by configure() when trimmed (no initial image: it would sit in .data)
   bool trimmed_ = false;
 };
 

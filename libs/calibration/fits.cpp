@@ -218,8 +218,7 @@ void symmetric_eigen(const float s[6], float e[3], float v[9]) {
 void EllipsoidFit::reset() {
   memset(ata_, 0, sizeof ata_);
   memset(atb_, 0, sizeof atb_);
-  min_ = {1e9f, 1e9f, 1e9f};
-  max_ = {-1e9f, -1e9f, -1e9f};
+  min_ = max_ = {0, 0, 0};  // set by the first sample
   bins_ = 0;
   n_ = 0;
 }
@@ -232,6 +231,7 @@ void EllipsoidFit::add(const quad::Vec3f& m) {
     atb_[i] += row[i];
     for (uint8_t j = i; j < 9; ++j) ata_[upper(i, j, 9)] += row[i] * row[j];
   }
+  if (n_ == 0) min_ = max_ = m;
   if (n_ < 0xFFFF) ++n_;
   for (uint8_t i = 0; i < 3; ++i) {
     const float c = get(m, i);

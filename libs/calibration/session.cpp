@@ -107,14 +107,12 @@ void Session::update(const Inputs& in, Calibration& cal) {
     finish(Message::kAborted);
     return;
   }
-  uint32_t timeout = 0;
-  switch (procedure_) {
-    case Procedure::kLevel: timeout = kLevelTimeout_ms; break;
-    case Procedure::kSixPosition: timeout = kSixPositionTimeout_ms; break;
-    case Procedure::kCompass: timeout = kCompassTimeout_ms; break;
-    case Procedure::kTransmitter: timeout = kTransmitterTimeout_ms; break;
-    default: break;
-  }
+  // (Not a switch: avr-gcc turns that into a table in SRAM.)
+  const uint32_t timeout = procedure_ == Procedure::kLevel         ? kLevelTimeout_ms
+                           : procedure_ == Procedure::kSixPosition ? kSixPositionTimeout_ms
+                           : procedure_ == Procedure::kCompass     ? kCompassTimeout_ms
+                           : procedure_ == Procedure::kTransmitter ? kTransmitterTimeout_ms
+                                                                   : 0;
   if (timeout && elapsed(in.now_ms, started_ms_, timeout)) {
     // The compass and the sticks finish with what they have when it is enough.
     if (procedure_ == Procedure::kCompass) {

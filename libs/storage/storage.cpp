@@ -11,36 +11,40 @@ namespace {
 
 constexpr uint16_t kCrcInit = 0xFFFF;  // not XMODEM's 0: a zeroed record must not pass
 
-void header_of(const Record& r, uint8_t h[kHeaderBytes]) {
+void header_of(Record r, uint8_t h[kHeaderBytes]) {
   h[0] = r.id;
   h[1] = r.version;
   h[2] = (uint8_t)r.size;
   h[3] = (uint8_t)(r.size >> 8);
 }
 
-bool in_range(const Record& r) { return end_of(r) <= hal::eeprom::kSizeBytes; }
+bool in_range(Record r) { return end_of(r) <= hal::eeprom::kSizeBytes; }
 
 }  // namespace
 
+namespace {
+const char kOk[] PROGMEM = "ok";
+const char kBlank[] PROGMEM = "blank";
+const char kNewLayout[] PROGMEM = "new-layout";
+const char kBadCrc[] PROGMEM = "bad-crc";
+const char kOutOfRange[] PROGMEM = "out-of-range";
+// In program memory (a switch over PSTRs becomes a pointer table in SRAM).
+const char* const kStatusNames[] PROGMEM = {kOk, kBlank, kNewLayout, kBadCrc, kOutOfRange};
+}  // namespace
+
 const char* status_name(Status s) {
-  switch (s) {
-    case Status::kOk: return PSTR("ok");
-    case Status::kBlank: return PSTR("blank");
-    case Status::kNewLayout: return PSTR("new-layout");
-    case Status::kBadCrc: return PSTR("bad-crc");
-    case Status::kOutOfRange: return PSTR("out-of-range");
-  }
-  return PSTR("?");
+  const uint8_t i = (uint8_t)s;
+  return i < sizeof kStatusNames / sizeof kStatusNames[0] ? (const char*)pgm_read_ptr(&kStatusNames[i]) : PSTR("?");
 }
 
-uint16_t record_crc(const Record& r, const void* data) {
+uint16_t record_crc(Record r, const void* data) {
   uint8_t h[kHeaderBytes];
   header_of(r, h);
   uint16_t crc = logger::crc16_update(kCrcInit, h, kHeaderBytes);
   return logger::crc16_update(crc, (const uint8_t*)data, r.size);
 }
 
-Status load(const Record& r, void* data) {
+Status load(Record r, void* data) {
   if (!in_range(r)) return Status::kOutOfRange;
   uint8_t want[kHeaderBytes], have[kHeaderBytes];
   header_of(r, want);
@@ -65,7 +69,7 @@ Status load(const Record& r, void* data) {
   return Status::kOk;
 }
 
-void encode(const Record& r, const void* data, uint8_t* out) {
+void encode(Record r, const void* data, uint8_t* out) {
   header_of(r, out);
   memcpy(out + kHeaderBytes, data, r.size);
   const uint16_t crc = record_crc(r, data);
@@ -73,7 +77,7 @@ void encode(const Record& r, const void* data, uint8_t* out) {
   out[kHeaderBytes + r.size + 1] = (uint8_t)(crc >> 8);
 }
 
-bool save_blocking(const Record& r, const void* data) {
+bool save_blocking(Record r, const void* data) {
   if (!in_range(r)) return false;
   uint8_t h[kHeaderBytes];
   header_of(r, h);
@@ -84,7 +88,7 @@ bool save_blocking(const Record& r, const void* data) {
          hal::eeprom::update((uint16_t)(r.address + kHeaderBytes + r.size), c, kCrcBytes);
 }
 
-bool Writer::begin(const Record& r, const void* data) {
+bool Writer::begin(Record r, const void* data) {
   if (!in_range(r) || data == nullptr) return false;
   record_ = r;
   data_ = (const uint8_t*)data;

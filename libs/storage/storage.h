@@ -29,10 +29,10 @@ struct Record {
 constexpr uint16_t kHeaderBytes = 4;
 constexpr uint16_t kCrcBytes = 2;
 // EEPROM bytes a record occupies.
-constexpr uint16_t footprint(const Record& r) { return (uint16_t)(r.size + kHeaderBytes + kCrcBytes); }
-constexpr uint32_t end_of(const Record& r) { return (uint32_t)r.address + footprint(r); }
+constexpr uint16_t footprint(Record r) { return (uint16_t)(r.size + kHeaderBytes + kCrcBytes); }
+constexpr uint32_t end_of(Record r) { return (uint32_t)r.address + footprint(r); }
 // For static_asserts over the layout: records inside the chip and apart from each other.
-constexpr bool fits(const Record& r, uint16_t eeprom_bytes) {
+constexpr bool fits(Record r, uint16_t eeprom_bytes) {
   return r.id != 0 && r.id != 0xFF && end_of(r) <= eeprom_bytes;
 }
 constexpr bool disjoint(const Record& a, const Record& b) {
@@ -51,22 +51,22 @@ const char* status_name(Status status);
 
 // Copies the record's data into `data` (size bytes) only if the status is kOk; otherwise
 // `data` is untouched, so it still holds the caller's defaults.
-Status load(const Record& record, void* data);
+Status load(Record record, void* data);
 // Writes the whole record at once, blocking ~3.4 ms per changed byte: for start-up and host
 // tools, never in the loop (use a Writer). False if it does not fit.
-bool save_blocking(const Record& record, const void* data);
+bool save_blocking(Record record, const void* data);
 // CRC-16/CCITT (init 0xFFFF) of a record's header and data as it would be stored.
-uint16_t record_crc(const Record& record, const void* data);
+uint16_t record_crc(Record record, const void* data);
 // The record's bytes as they lie in the EEPROM (footprint() of them), for host tools that
 // prepare an EEPROM image (the simulator's, a test's).
-void encode(const Record& record, const void* data, uint8_t* out);
+void encode(Record record, const void* data, uint8_t* out);
 
 // Saves a record a byte at a time from the loop.
 class Writer {
  public:
   // Starts (or restarts) writing `data` as `record`. `data` must stay alive until !busy(); if it
   // changes meanwhile the write notices at the end and goes round again. False if it does not fit.
-  bool begin(const Record& record, const void* data);
+  bool begin(Record record, const void* data);
   // Once per loop iteration: when the EEPROM is ready, skips up to kScanBytes cells that already
   // hold their value and writes the first that does not (a few microseconds; the chip then works
   // on its own for 3.4 ms). Returns busy().

@@ -171,6 +171,10 @@ TEST(Commands, RefusesGarbage) {
   EXPECT_EQ(feed(r, "cal decl\n").kind, CommandKind::kUnknown);
   EXPECT_EQ(feed(r, "cal decl 12abc\n").kind, CommandKind::kUnknown);
   EXPECT_EQ(feed(r, "cal decl 400\n").kind, CommandKind::kUnknown);
+  EXPECT_EQ(feed(r, "cal decl 1.2.3\n").kind, CommandKind::kUnknown);
+  EXPECT_EQ(feed(r, "cal decl -\n").kind, CommandKind::kUnknown);
+  EXPECT_NEAR(feed(r, "cal decl +.5\n").value, 0.5f * 3.14159265f / 180.0f, 1e-6);
+  EXPECT_NEAR(feed(r, "cal decl 12\n").value, 12.0f * 3.14159265f / 180.0f, 1e-6);
   EXPECT_EQ(feed(r, "hello\n").kind, CommandKind::kUnknown);
   EXPECT_EQ(feed(r, "\r\n\r\n").kind, CommandKind::kNone);  // empty lines say nothing
   // An overlong line is dropped whole, and the next line is read normally.
