@@ -22,6 +22,12 @@ Calibration defaults(const stick_mapping::Config& sticks, uint16_t esc_min_us, u
   return c;
 }
 
+Calibration ideal_board(const stick_mapping::Config& sticks, uint16_t esc_min_us, uint16_t esc_max_us) {
+  Calibration c = defaults(sticks, esc_min_us, esc_max_us);
+  c.done = kDoneLevel | kDoneEsc;
+  return c;
+}
+
 bool accel_ready(const Calibration& c, bool need) { return !need || (c.done & (kDoneLevel | kDoneSixPosition)); }
 bool esc_ready(const Calibration& c, bool need) { return !need || (c.done & kDoneEsc); }
 

@@ -94,6 +94,10 @@ static_assert(storage::fits(kRecord, hal::board::kEepromBytes), "the calibration
 // Identity corrections, the transmitter's ends from `sticks` (config.h's table), nothing done.
 Calibration defaults(const stick_mapping::Config& sticks, uint16_t esc_min_us, uint16_t esc_max_us);
 
+// A board whose sensors need no correction with the level and ESC range marked done: what the
+// simulator (quad-sitl) and the end-to-end tests start from, their chip models being ideal.
+Calibration ideal_board(const stick_mapping::Config& sticks, uint16_t esc_min_us, uint16_t esc_max_us);
+
 // Arming: "not calibrated" where it matters. The accelerometer counts as calibrated after a level
 // or a six-position calibration, the ESCs after the range sequence; `need_*` false (config.h)
 // drops a requirement.

@@ -52,10 +52,7 @@ class Field {
   enum class Eeprom { kCalibrated, kBlank, kKeep };
   Eeprom eeprom = Eeprom::kCalibrated;
   static calibration::Calibration bench_calibration() {
-    calibration::Calibration c = calibration::defaults(config::stick_config(), config::kEscCalibrationMin_us,
-                                                       config::kEscCalibrationMax_us);
-    c.done = calibration::kDoneLevel | calibration::kDoneEsc;
-    return c;
+    return calibration::ideal_board(config::stick_config(), config::kEscCalibrationMin_us, config::kEscCalibrationMax_us);
   }
   // The record as the firmware would find it (status kBlank when there is none).
   storage::Status stored(calibration::Calibration& out) const { return storage::load(calibration::kRecord, &out); }

@@ -140,6 +140,8 @@ int main(int argc, char** argv) {
   app.add_option("--duration", duration, "override the scenario's duration (s)")->check(CLI::Range(0.001, 36000.0));
   app.add_flag("--progress", progress, "a line per simulated second on stderr (default for runs over 10 s)");
   app.add_flag("--quiet", quiet, "no progress lines");
+  app.add_flag("--blank-eeprom", opt.blank_eeprom,
+               "a new board: erased EEPROM, so arming is refused until calibrated (default: calibrated on the bench)");
   app.add_flag("--bench", bench, "print the real-time factor and the firmware's timing figures");
   try {
     app.parse(argc, argv);

@@ -204,6 +204,14 @@ bool parse_scenario(const std::string& text, const std::string& name, Scenario* 
       if (w.size() != 2 || !parse_number(w[1], &a) || a < 0 || a > 4294967295.0 || a != std::floor(a))
         return fail("seed wants a whole number");
       s.seed = (uint32_t)a;
+    } else if (w[0] == "eeprom") {
+      if (w.size() != 2 || (w[1] != "blank" && w[1] != "calibrated")) return fail("eeprom wants blank or calibrated");
+      s.blank_eeprom = w[1] == "blank";
+    } else if (w[0] == "board-tilt") {
+      if (w.size() != 3 || !parse_number(w[1], &a) || !parse_number(w[2], &b) || std::fabs(a) > 30 || std::fabs(b) > 30)
+        return fail("board-tilt wants roll and pitch in degrees (|x| <= 30)");
+      s.board_roll_deg = a;
+      s.board_pitch_deg = b;
     } else if (w[0] == "duration") {
       if (w.size() != 2 || !parse_number(w[1], &a) || a <= 0 || a > 36000) return fail("duration wants seconds (0..36000]");
       s.duration_s = a;

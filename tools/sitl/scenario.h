@@ -5,6 +5,8 @@
 //   duration 8                   simulated seconds
 //   origin 47.3977 8.5456 488    GPS origin: latitude, longitude (deg), altitude (m)
 //   battery 16.0                 pack volts at the start (4S)
+//   eeprom blank                 a new board: nothing calibrated (default `calibrated`: ideal)
+//   board-tilt 0 3               the GY-80 mounted rolled / pitched (deg) on the frame
 //   0.0 throttle 1024            stick (throttle roll pitch yaw) in us, or `center`
 //   4.5 kill run                 channel 6: kill (low) or run (high); run also arms
 //   5.0 hold 1.0                 the pilot flies the throttle to hold 1.0 m (`hold off` ends it)
@@ -60,6 +62,8 @@ struct Scenario {
   double duration_s = 10;
   double origin_lat_deg = 47.397742, origin_lon_deg = 8.545594, origin_alt_m = 488.0;
   double battery_v = 16.0;  // the paper's 4S pack at 4.0 V a cell (firmware/config.h)
+  bool blank_eeprom = false;                          // else the ideal board's calibration
+  double board_roll_deg = 0, board_pitch_deg = 0;     // the sensor board's mounting on the frame
   std::vector<Event> events;  // sorted by time (stable)
   std::vector<Assertion> assertions;
 };

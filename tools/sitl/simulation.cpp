@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <avr_adc.h>
+#include <avr_eeprom.h>
 #include <avr_extint.h>
 #include <avr_ioport.h>
 #include <avr_uart.h>
@@ -27,9 +28,11 @@
 #include <map>
 #include <random>
 #include <sstream>
+#include <vector>
 
 #include "airframe.h"
 #include "avrsim.h"
+#include "calibration.h"
 #include "elf_symbols.h"
 #include "gy80_board.h"
 #include "model.h"
@@ -475,12 +478,18 @@ struct Simulation::Impl {
 
   void feed_sensors() {
     const model::Output o = quad.sensed_output();
-    const auto& f = o.specific_force_body_m_s2;
+    // The sensor board's axes: the body's, or as mounted tilted on the frame (board-tilt).
+    const double deg = 3.14159265358979 / 180.0;
+    const Eigen::Matrix3d mount_t =
+        model::rotation_body_to_ned(opt.scenario.board_roll_deg * deg, opt.scenario.board_pitch_deg * deg, 0.0).transpose();
+    const auto& fb = o.specific_force_body_m_s2;
+    const Eigen::Vector3d f = mount_t * Eigen::Vector3d(fb[0], fb[1], fb[2]);
+    const Eigen::Vector3d w = mount_t * Eigen::Vector3d(o.x[model::kP], o.x[model::kQ], o.x[model::kR]);
     gy80.set_specific_force_m_s2(quad::Vec3f{(float)f[0], (float)f[1], (float)f[2]});
-    gy80.set_rates_rad_s(quad::Vec3f{(float)o.x[model::kP], (float)o.x[model::kQ], (float)o.x[model::kR]});
+    gy80.set_rates_rad_s(quad::Vec3f{(float)w[0], (float)w[1], (float)w[2]});
     // Earth field (gauss, NED) of a mid-latitude site into body axes.
     const Eigen::Matrix3d r = model::rotation_body_to_ned(o.x[model::kRoll], o.x[model::kPitch], o.x[model::kYaw]);
-    const Eigen::Vector3d b = r.transpose() * Eigen::Vector3d(0.216, 0.008, 0.424);
+    const Eigen::Vector3d b = mount_t * (r.transpose() * Eigen::Vector3d(0.216, 0.008, 0.424));
     gy80.set_field_gauss(quad::Vec3f{(float)b[0], (float)b[1], (float)b[2]});
     const double h = opt.scenario.origin_alt_m + o.altitude_m();
     gy80.set_pressure_pa(101325.0 * std::pow(1.0 - 2.25577e-5 * h, 5.25588));
@@ -865,6 +874,14 @@ struct Simulation::Impl {
       }
     }
     find_tasks();
+    if (!opt.blank_eeprom && !opt.scenario.blank_eeprom) {
+      const calibration::Calibration c = calibration::ideal_board(
+          stick_mapping::Config(), (uint16_t)airframe::kPulseMin_us, (uint16_t)airframe::kPulseMax_us);
+      std::vector<uint8_t> image(storage::footprint(calibration::kRecord));
+      storage::encode(calibration::kRecord, &c, image.data());
+      avr_eeprom_desc_t ee = {image.data(), calibration::kRecord.address, (uint32_t)image.size()};
+      avr_ioctl(avr, AVR_IOCTL_EEPROM_SET, &ee);
+    }
     rng.seed(opt.scenario.seed);
     board->install_pcint2();
     twi.reset(new avrsim::TwiUnit(avr, [this](uint8_t a) { return lookup(a); }));

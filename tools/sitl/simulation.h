@@ -32,6 +32,9 @@ struct Options {
   bool gdb = false;            // wait for avr-gdb on port 1234
   bool progress = false;       // a line per simulated second on stderr
   double trace_hz = 100;       // samples kept for plots and the flight metrics
+  // The EEPROM: false, a board calibrated on the bench (calibration::ideal_board(): the chip
+  // models are ideal); true, a new board (erased: arming refused until calibrated).
+  bool blank_eeprom = false;
 };
 
 // One sample of the flight, for plots.
