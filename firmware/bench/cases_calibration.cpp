@@ -46,11 +46,24 @@ void bench_calibration_cases() {
     fit.add(m);
   });
   BENCH_CASE("calibration.ellipsoid_solve", 1, { bench::keep(fit.solve().residual); });
+  const float sym[6] = {g_v[0] + 2.0f, 0.1f, -0.05f, 1.8f, 0.07f, 2.2f};
+  float e[3], v[9];
+  BENCH_CASE("calibration.symmetric_eigen", 1, {
+    calibration::symmetric_eigen(sym, e, v);
+    bench::keep(e[0]);
+  });
 
   const float g = calibration::kGravity_m_s2;
   const quad::Vec3f means[6] = {{g + 0.1f, 0, 0}, {-g + 0.1f, 0, 0}, {0, g * 1.01f, 0},
                                 {0, -g * 1.01f, 0}, {0, 0, g - 0.2f}, {0, 0, -g - 0.2f}};
-  BENCH_CASE("calibration.six_position_fit", 1, { bench::keep(calibration::fit_six_position(means, means).residual_m_s2); });
+  // As the session runs it: two points per captured face, the solve after the sixth.
+  calibration::SixPositionFit six;
+  six.reset();
+  BENCH_CASE("calibration.six_position_add_face", 6, {
+    six.add(means[bench_i]);
+    six.add(means[bench_i]);
+  });
+  BENCH_CASE("calibration.six_position_solve", 1, { bench::keep(six.solve(means, 6).residual_m_s2); });
 
   BENCH_CASE("storage.load_record", 1, { bench::keep((uint8_t)storage::load(calibration::kRecord, &cal)); });
   storage::Writer writer;

@@ -14,9 +14,10 @@
 //   kMaxLevelTrim_rad (the craft was not level) or when it moved.
 // - Six-position (ArduPilot's): the craft still on each of its six faces in any order, 1 s
 //   each; a face is recognised by the axis gravity lies along (within ~25 deg) and kept once.
-//   Offset and scale per axis from a Gauss-Newton sphere fit of twelve points, the means of the
-//   two half-seconds of each face (start: the closed form per axis); the fit quality is the RMS
-//   of |corrected| - g over the twelve (noise, drift and a craft not quite still show in it). Refused when the craft moved during a face (any axis'
+//   Offset and scale per axis from a least-squares fit of an axis-aligned ellipsoid to twelve
+//   points, the means of the two half-seconds of each face (linear: one 6x6 solve); the fit
+//   quality is the RMS of |corrected| - g over the twelve (noise, drift and a craft not quite
+//   still show in it). Refused when the craft moved during a face (any axis'
 //   range over the second beyond kMaxStillSpan_m_s2: that face starts over), or when the fit
 //   is implausible (scale outside 0.8..1.25, offset beyond 3 m/s^2, residual beyond 0.2 m/s^2).
 // - Compass: the user turns the craft through every attitude for up to 90 s; an ellipsoid
@@ -166,6 +167,19 @@ struct AccelFit {
   bool ok;
   quad::Vec3f offset_m_s2, scale;
   float residual_m_s2;  // RMS over the faces of |scale (mean - offset)| - g
+};
+// The six-position fit accumulated as the faces come in (two points a face: ~17k cycles on the
+// AVR), solved at the end (~2 ms): no 100-ms stall of the loop.
+class SixPositionFit {
+ public:
+  void reset();
+  void add(const quad::Vec3f& mean_m_s2);
+  // Destroys the sums. The quality is computed over `points` (the face means).
+  AccelFit solve(const quad::Vec3f* points, uint8_t n);
+
+ private:
+  float ata_[21];
+  float atb_[6];
 };
 // The six-position fit from the face means (index: face_of()) and, optionally, six more points
 // of the same faces (the second half-windows; null: the six alone, an exact fit).
@@ -362,7 +376,8 @@ class Session {
   // One procedure at a time: their working sums share the RAM.
   struct Six {             // also the level's (faces unused)
     StillWindow still;
-    quad::Vec3f means[6], second[6];  // first and second half-window of each face
+    SixPositionFit fit;   // both half-windows of each face
+    quad::Vec3f means[6]; // for the fit quality
     uint8_t faces;        // bit per face done
   };
   struct Compass {

@@ -19,15 +19,18 @@ constexpr uint8_t upper(uint8_t i, uint8_t j, uint8_t n) { return (uint8_t)(i * 
 // Solves a x = b for a symmetric positive definite a (upper triangle, n <= 9) in place by
 // Cholesky (a becomes L' in the same layout). False when a is not positive definite.
 bool cholesky_solve(float* a, float* b, uint8_t n) {
+  float inv[9];  // 1 / L_ii: a multiply where a division costs ~4 times as much on the AVR
   for (uint8_t i = 0; i < n; ++i) {
     for (uint8_t j = i; j < n; ++j) {
       float s = a[upper(i, j, n)];
       for (uint8_t k = 0; k < i; ++k) s -= a[upper(k, i, n)] * a[upper(k, j, n)];
       if (i == j) {
         if (!(s > 0.0f)) return false;
-        a[upper(i, i, n)] = sqrtf(s);
+        const float l = sqrtf(s);
+        a[upper(i, i, n)] = l;
+        inv[i] = 1.0f / l;
       } else {
-        a[upper(i, j, n)] = s / a[upper(i, i, n)];
+        a[upper(i, j, n)] = s * inv[i];
       }
     }
   }
@@ -35,14 +38,25 @@ bool cholesky_solve(float* a, float* b, uint8_t n) {
   for (uint8_t i = 0; i < n; ++i) {
     float s = b[i];
     for (uint8_t k = 0; k < i; ++k) s -= a[upper(k, i, n)] * b[k];
-    b[i] = s / a[upper(i, i, n)];
+    b[i] = s * inv[i];
   }
   for (int8_t i = (int8_t)(n - 1); i >= 0; --i) {
     float s = b[i];
     for (uint8_t k = (uint8_t)(i + 1); k < n; ++k) s -= a[upper((uint8_t)i, k, n)] * b[k];
-    b[i] = s / a[upper((uint8_t)i, (uint8_t)i, n)];
+    b[i] = s * inv[i];
   }
   return true;
+}
+
+// Adds one row to normal equations kept as an upper triangle (row-major) and a right-hand side
+// of ones: the triangle's order is the loops' order, so no index arithmetic.
+void accumulate(float* ata, float* atb, const float* row, uint8_t n) {
+  float* a = ata;
+  for (uint8_t i = 0; i < n; ++i) {
+    const float ri = row[i];
+    atb[i] += ri;
+    for (uint8_t j = i; j < n; ++j) *a++ += ri * row[j];
+  }
 }
 
 // 3x3 symmetric (xx, xy, xz, yy, yz, zz) element (i, j).
@@ -117,60 +131,71 @@ int8_t face_of(const quad::Vec3f& m) {
 }
 
 // ---- six-position sphere fit ---------------------------------------------------------------
-AccelFit fit_six_position(const quad::Vec3f means[6], const quad::Vec3f* more) {
-  const uint8_t points = more ? 12 : 6;
+void SixPositionFit::reset() {
+  memset(ata_, 0, sizeof ata_);
+  memset(atb_, 0, sizeof atb_);
+}
+
+void SixPositionFit::add(const quad::Vec3f& m) {
+  const float k = 1.0f / kGravity_m_s2;
+  const float x = m.x * k, y = m.y * k, z = m.z * k;
+  const float row[6] = {x * x, y * y, z * z, 2 * x, 2 * y, 2 * z};
+  accumulate(ata_, atb_, row, 6);
+}
+
+AccelFit SixPositionFit::solve(const quad::Vec3f* points, uint8_t n) {
   AccelFit f;
   f.ok = false;
-  // Closed form per axis from the two faces along it, as the start.
-  float p[6];  // offset x y z, scale x y z
+  float* b = atb_;
+  if (!cholesky_solve(ata_, b, 6)) return f;
+  float r2 = 1.0f;
   for (uint8_t i = 0; i < 3; ++i) {
-    const float plus = get(means[2 * i], i), minus = get(means[2 * i + 1], i);
-    p[i] = 0.5f * (plus + minus);
-    const float half = 0.5f * (plus - minus);
-    p[3 + i] = half > 0.1f ? kGravity_m_s2 / half : 1.0f;
+    if (!(b[i] > 0.0f)) return f;
+    r2 += b[3 + i] * b[3 + i] / b[i];
   }
-  // Gauss-Newton on r_k = |s (m_k - o)|^2 / g^2 - 1: six faces, six unknowns.
-  for (uint8_t iter = 0; iter < 8; ++iter) {
-    float jtj[21] = {0};
-    float jtr[6] = {0};
-    for (uint8_t k = 0; k < points; ++k) {
-      const quad::Vec3f& m = k < 6 ? means[k] : more[k - 6];
-      float d[3], u[3], row[6];
-      float r = -1.0f;
-      for (uint8_t i = 0; i < 3; ++i) {
-        d[i] = get(m, i) - p[i];
-        u[i] = p[3 + i] * d[i] * (1.0f / kGravity_m_s2);
-        r += u[i] * u[i];
-      }
-      for (uint8_t i = 0; i < 3; ++i) {
-        row[i] = -2.0f * u[i] * p[3 + i] * (1.0f / kGravity_m_s2);
-        row[3 + i] = 2.0f * u[i] * d[i] * (1.0f / kGravity_m_s2);
-      }
-      for (uint8_t i = 0; i < 6; ++i) {
-        jtr[i] -= row[i] * r;
-        for (uint8_t j = i; j < 6; ++j) jtj[upper(i, j, 6)] += row[i] * row[j];
-      }
-    }
-    for (uint8_t i = 0; i < 6; ++i) jtj[upper(i, i, 6)] *= 1.0001f;  // a touch of damping
-    if (!cholesky_solve(jtj, jtr, 6)) return f;
-    for (uint8_t i = 0; i < 6; ++i) p[i] += jtr[i];
+  if (!(r2 > 0.0f)) return f;
+  float p[6];
+  for (uint8_t i = 0; i < 3; ++i) {
+    p[i] = -b[3 + i] / b[i] * kGravity_m_s2;
+    p[3 + i] = sqrtf(b[i] / r2);
   }
   float ss = 0;
-  for (uint8_t k = 0; k < points; ++k) {
-    const quad::Vec3f& m = k < 6 ? means[k] : more[k - 6];
+  for (uint8_t k = 0; k < n; ++k) {
     quad::Vec3f c;
-    for (uint8_t i = 0; i < 3; ++i) set(c, i, p[3 + i] * (get(m, i) - p[i]));
+    for (uint8_t i = 0; i < 3; ++i) set(c, i, p[3 + i] * (get(points[k], i) - p[i]));
     const float e = norm(c) - kGravity_m_s2;
     ss += e * e;
   }
   f.offset_m_s2 = {p[0], p[1], p[2]};
   f.scale = {p[3], p[4], p[5]};
-  f.residual_m_s2 = sqrtf(ss / points);
+  f.residual_m_s2 = n ? sqrtf(ss / n) : 0.0f;
   f.ok = true;
   for (uint8_t i = 0; i < 3; ++i) {
     if (!(fabsf(p[i]) <= kMaxAccelOffset_m_s2) || !(p[3 + i] >= kMinAccelScale && p[3 + i] <= kMaxAccelScale)) f.ok = false;
   }
   if (!(f.residual_m_s2 <= kMaxSixPositionResidual_m_s2)) f.ok = false;
+  return f;
+}
+
+AccelFit fit_six_position(const quad::Vec3f means[6], const quad::Vec3f* more) {
+  SixPositionFit fit;
+  fit.reset();
+  for (uint8_t k = 0; k < 6; ++k) fit.add(means[k]);
+  if (more) {
+    for (uint8_t k = 0; k < 6; ++k) fit.add(more[k]);
+  }
+  AccelFit f = fit.solve(means, 6);
+  if (more) {  // the quality over all twelve
+    float ss = 6 * f.residual_m_s2 * f.residual_m_s2;
+    for (uint8_t k = 0; k < 6; ++k) {
+      const quad::Vec3f c = {f.scale.x * (more[k].x - f.offset_m_s2.x), f.scale.y * (more[k].y - f.offset_m_s2.y),
+                             f.scale.z * (more[k].z - f.offset_m_s2.z)};
+      const float e = norm(c) - kGravity_m_s2;
+      ss += e * e;
+    }
+    f.residual_m_s2 = sqrtf(ss / 12);
+    if (!(f.residual_m_s2 <= kMaxSixPositionResidual_m_s2)) f.ok = false;
+  }
   return f;
 }
 
@@ -183,26 +208,26 @@ void symmetric_eigen(const float s[6], float e[3], float v[9]) {
       v[3 * i + j] = i == j ? 1.0f : 0.0f;
     }
   }
-  for (uint8_t sweep = 0; sweep < 12; ++sweep) {
-    const float off = a[0][1] * a[0][1] + a[0][2] * a[0][2] + a[1][2] * a[1][2];
-    const float diag = a[0][0] * a[0][0] + a[1][1] * a[1][1] + a[2][2] * a[2][2];
-    if (off <= 1e-14f * diag) break;
+  // Cyclic Jacobi with the symmetric update (Numerical Recipes' jacobi): a rotation touches the
+  // two diagonal entries and the other row's pair, not the whole matrix (half the cycles).
+  for (uint8_t sweep = 0; sweep < 8; ++sweep) {
+    bool rotated = false;
     for (uint8_t p = 0; p < 2; ++p) {
       for (uint8_t q = (uint8_t)(p + 1); q < 3; ++q) {
-        if (a[p][q] == 0.0f) continue;
-        const float theta = (a[q][q] - a[p][p]) / (2.0f * a[p][q]);
+        const float apq = a[p][q];
+        // Off-diagonal already negligible at float precision: no rotation.
+        if (fabsf(apq) <= 1e-7f * (fabsf(a[p][p]) + fabsf(a[q][q]))) continue;
+        rotated = true;
+        const float theta = (a[q][q] - a[p][p]) / (2.0f * apq);
         const float t = (theta >= 0 ? 1.0f : -1.0f) / (fabsf(theta) + sqrtf(theta * theta + 1.0f));
         const float c = 1.0f / sqrtf(t * t + 1.0f), sn = t * c;
-        for (uint8_t k = 0; k < 3; ++k) {  // a = J' a J
-          const float akp = a[k][p], akq = a[k][q];
-          a[k][p] = c * akp - sn * akq;
-          a[k][q] = sn * akp + c * akq;
-        }
-        for (uint8_t k = 0; k < 3; ++k) {
-          const float apk = a[p][k], aqk = a[q][k];
-          a[p][k] = c * apk - sn * aqk;
-          a[q][k] = sn * apk + c * aqk;
-        }
+        a[p][p] -= t * apq;
+        a[q][q] += t * apq;
+        a[p][q] = a[q][p] = 0.0f;
+        const uint8_t r = (uint8_t)(3 - p - q);
+        const float arp = a[r][p], arq = a[r][q];
+        a[r][p] = a[p][r] = c * arp - sn * arq;
+        a[r][q] = a[q][r] = sn * arp + c * arq;
         for (uint8_t k = 0; k < 3; ++k) {
           const float vkp = v[3 * k + p], vkq = v[3 * k + q];
           v[3 * k + p] = c * vkp - sn * vkq;
@@ -210,6 +235,7 @@ void symmetric_eigen(const float s[6], float e[3], float v[9]) {
         }
       }
     }
+    if (!rotated) break;
   }
   for (uint8_t i = 0; i < 3; ++i) e[i] = a[i][i];
 }
@@ -227,10 +253,7 @@ void EllipsoidFit::add(const quad::Vec3f& m) {
   const float k = 1.0f / kScale_gauss;
   const float x = m.x * k, y = m.y * k, z = m.z * k;
   const float row[9] = {x * x, y * y, z * z, 2 * x * y, 2 * x * z, 2 * y * z, 2 * x, 2 * y, 2 * z};
-  for (uint8_t i = 0; i < 9; ++i) {
-    atb_[i] += row[i];
-    for (uint8_t j = i; j < 9; ++j) ata_[upper(i, j, 9)] += row[i] * row[j];
-  }
+  accumulate(ata_, atb_, row, 9);
   if (n_ == 0) min_ = max_ = m;
   if (n_ < 0xFFFF) ++n_;
   for (uint8_t i = 0; i < 3; ++i) {
@@ -273,11 +296,12 @@ EllipsoidFit::Result EllipsoidFit::solve() {
   if (!(e[0] > 0 && e[1] > 0 && e[2] > 0)) return r;
   // A^-1 = V diag(1/e) V'.
   const float vv[3] = {p[6], p[7], p[8]};
+  const float ie[3] = {1.0f / e[0], 1.0f / e[1], 1.0f / e[2]};
   float c[3] = {0, 0, 0};
   for (uint8_t i = 0; i < 3; ++i) {
     for (uint8_t j = 0; j < 3; ++j) {
       float inv = 0;
-      for (uint8_t k = 0; k < 3; ++k) inv += v[3 * i + k] * v[3 * j + k] / e[k];
+      for (uint8_t k = 0; k < 3; ++k) inv += v[3 * i + k] * v[3 * j + k] * ie[k];
       c[i] -= inv * vv[j];
     }
   }
@@ -314,7 +338,7 @@ EllipsoidFit::Result EllipsoidFit::solve() {
   for (uint8_t i = 0; i < 3; ++i) {
     // The ellipsoid's half-extent along raw axis i: sqrt(s (A^-1)_ii), in gauss.
     float inv = 0;
-    for (uint8_t k = 0; k < 3; ++k) inv += v[3 * i + k] * v[3 * i + k] / e[k];
+    for (uint8_t k = 0; k < 3; ++k) inv += v[3 * i + k] * v[3 * i + k] * ie[k];
     const float half = sqrtf(s * inv) * kScale_gauss;
     if (get(max_, i) - get(min_, i) < 1.5f * half) r.covered = false;
   }

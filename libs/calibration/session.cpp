@@ -186,14 +186,15 @@ void Session::update_six(const Inputs& in, Calibration& cal) {
     return;
   }
   moving_reported_ = false;
-  w_.six.means[face] = w_.six.still.first_half_mean();
-  w_.six.second[face] = w_.six.still.second_half_mean();
+  w_.six.means[face] = w_.six.still.mean();
+  w_.six.fit.add(w_.six.still.first_half_mean());
+  w_.six.fit.add(w_.six.still.second_half_mean());
   w_.six.faces |= (uint8_t)(1u << face);
   uint8_t n = 0;
   for (uint8_t b = w_.six.faces; b; b &= (uint8_t)(b - 1)) ++n;
   emit(Message::kFaceCaptured, (uint8_t)(face * 16 + n));
   if (n < 6) return;
-  const AccelFit f = fit_six_position(w_.six.means, w_.six.second);
+  const AccelFit f = w_.six.fit.solve(w_.six.means, 6);
   figures_.residual = f.residual_m_s2;
   if (!f.ok) {
     finish(Message::kFailed, Failure::kImplausible);
