@@ -240,7 +240,7 @@ void sensors_task() {
   g.imu.fetch(hal::clock::now_us());
   g.imu.get(g.sample);
   g.cal_session.update(cal_inputs(), g.cal);  // a running calibration sees the raw sample
-  g.corrector.apply(g.sample);
+  g.corrector.apply(g.sample, g.imu.fresh());
   g.ever_healthy |= g.imu.healthy();
   const uint8_t need = quad::kSensorAccel | quad::kSensorGyro;
   if (!g.estimating) {

@@ -19,14 +19,29 @@ void bench_calibration_cases() {
   corr.configure(cal);
   quad::ImuSample s = {{g_v[3], g_v[4], g_v[5]}, {0.01f, 0.02f, 0.03f}, {g_v[0], g_v[1], g_v[2]}, 0, 0x0F};
   BENCH_CASE("calibration.correct_sample", 20, {
-    corr.apply(s);
+    corr.apply(s, 0x0F);
+    bench::keep(s);
+  });
+  BENCH_CASE("calibration.correct_sample_no_new_compass", 20, {
+    corr.apply(s, quad::kSensorAccel | quad::kSensorGyro);
     bench::keep(s);
   });
   cal.level_up = {0.0523f, -0.0349f, -0.998f};
   cal.done |= calibration::kDoneLevel;
   corr.configure(cal);
   BENCH_CASE("calibration.correct_sample_trimmed", 20, {
-    corr.apply(s);
+    corr.apply(s, 0x0F);
+    bench::keep(s);
+  });
+  BENCH_CASE("calibration.correct_sample_trimmed_no_new_compass", 20, {
+    corr.apply(s, quad::kSensorAccel | quad::kSensorGyro);
+    bench::keep(s);
+  });
+  calibration::Calibration ideal = calibration::ideal_board(stick_mapping::Config(), 1000, 2000);
+  calibration::Corrector none;
+  none.configure(ideal);
+  BENCH_CASE("calibration.correct_sample_ideal_board", 20, {
+    none.apply(s, 0x0F);
     bench::keep(s);
   });
   BENCH_CASE("calibration.trim_rotation", 5, { corr.configure(cal); });

@@ -60,6 +60,13 @@ void Corrector::configure(const Calibration& c) {
   c_ = &c;
   trimmed_ = (c.done & kDoneLevel) && (c.level_up.x != 0.0f || c.level_up.y != 0.0f) && c.level_up.z < 0.0f;
   if (trimmed_) trim_rotation(c.level_up, r_);
+  const quad::Vec3f& o = c.accel_offset_m_s2;
+  const quad::Vec3f& k = c.accel_scale;
+  accel_identity_ = o.x == 0.0f && o.y == 0.0f && o.z == 0.0f && k.x == 1.0f && k.y == 1.0f && k.z == 1.0f;
+  const quad::Vec3f& h = c.hard_iron_gauss;
+  const float* w = c.soft_iron;
+  mag_identity_ = h.x == 0.0f && h.y == 0.0f && h.z == 0.0f && w[0] == 1.0f && w[1] == 0.0f && w[2] == 0.0f &&
+                  w[3] == 1.0f && w[4] == 0.0f && w[5] == 1.0f;
 }
 
 namespace {
@@ -69,21 +76,26 @@ quad::Vec3f rotate(const float r[9], const quad::Vec3f& v) {
 }
 }  // namespace
 
-void Corrector::apply(quad::ImuSample& s) const {
+void Corrector::apply(quad::ImuSample& s, uint8_t fresh) const {
   if (!c_) return;
   const Calibration& c = *c_;
   quad::Vec3f& a = s.accel_m_s2;
-  a = {(a.x - c.accel_offset_m_s2.x) * c.accel_scale.x, (a.y - c.accel_offset_m_s2.y) * c.accel_scale.y,
-       (a.z - c.accel_offset_m_s2.z) * c.accel_scale.z};
-  const float* w = c.soft_iron;
-  const quad::Vec3f m = {s.mag_gauss.x - c.hard_iron_gauss.x, s.mag_gauss.y - c.hard_iron_gauss.y,
-                         s.mag_gauss.z - c.hard_iron_gauss.z};
-  s.mag_gauss = {w[0] * m.x + w[1] * m.y + w[2] * m.z, w[1] * m.x + w[3] * m.y + w[4] * m.z,
-                 w[2] * m.x + w[4] * m.y + w[5] * m.z};
+  if (!accel_identity_) {
+    a = {(a.x - c.accel_offset_m_s2.x) * c.accel_scale.x, (a.y - c.accel_offset_m_s2.y) * c.accel_scale.y,
+         (a.z - c.accel_offset_m_s2.z) * c.accel_scale.z};
+  }
+  const bool mag = (fresh & quad::kSensorMag) != 0;
+  if (mag && !mag_identity_) {
+    const float* w = c.soft_iron;
+    const quad::Vec3f m = {s.mag_gauss.x - c.hard_iron_gauss.x, s.mag_gauss.y - c.hard_iron_gauss.y,
+                           s.mag_gauss.z - c.hard_iron_gauss.z};
+    s.mag_gauss = {w[0] * m.x + w[1] * m.y + w[2] * m.z, w[1] * m.x + w[3] * m.y + w[4] * m.z,
+                   w[2] * m.x + w[4] * m.y + w[5] * m.z};
+  }
   if (trimmed_) {
     a = rotate(r_, a);
     s.gyro_rad_s = rotate(r_, s.gyro_rad_s);
-    s.mag_gauss = rotate(r_, s.mag_gauss);
+    if (mag) s.mag_gauss = rotate(r_, s.mag_gauss);
   }
 }
 

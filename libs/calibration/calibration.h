@@ -110,19 +110,21 @@ bool esc_ready(const Calibration& c, bool need);
 stick_mapping::Config stick_config(const Calibration& c, const stick_mapping::Config& base);
 
 // ---- applying it ---------------------------------------------------------------------------
-// Precomputes the trim rotation (no trig in the loop). apply(): 2 x 3 multiplies for the
-// accelerometer, 9 for the compass, and a 3x3 rotation of the three vectors only when a level
-// trim is set (measured in the cycle benchmark, README).
+// Precomputes the trim rotation (no trig in the loop). apply(): offset and scale of the
+// accelerometer, the iron of the compass only when it has a new reading (`fresh`, quad::SensorBit:
+// the estimator uses it only then), a 3x3 rotation of the vectors only when a level trim is set,
+// and nothing for a part that is still the identity (cycles: README, quad-bench calibration.*).
 class Corrector {
  public:
   void configure(const Calibration& c);
-  void apply(quad::ImuSample& sample) const;
+  void apply(quad::ImuSample& sample, uint8_t fresh) const;
   bool trimmed() const { return trimmed_; }
 
  private:
   const Calibration* c_ = nullptr;
   float r_[9];  // set by configure() when trimmed (no initial image: it would sit in .data)
   bool trimmed_ = false;
+  bool accel_identity_ = true, mag_identity_ = true;
 };
 
 // Trim rotation taking unit vector `up` onto (0, 0, -1) about their common perpendicular

@@ -23,7 +23,7 @@ TEST(Record, DefaultsCorrectNothing) {
   corr.configure(c);
   quad::ImuSample s = {{0.1f, -0.2f, -9.7f}, {0.01f, 0.02f, 0.03f}, {0.2f, 0.01f, 0.4f}, 0, 0x0F};
   const quad::ImuSample before = s;
-  corr.apply(s);
+  corr.apply(s, 0x0F);
   EXPECT_EQ(0, std::memcmp(&s, &before, sizeof s));
   EXPECT_FALSE(corr.trimmed());
   EXPECT_EQ(c.rc[0].min_us, 1024);
@@ -60,19 +60,23 @@ TEST(Record, TheCorrectorAppliesOffsetScaleTrimAndIron) {
   calibration::Corrector corr;
   corr.configure(c);
   quad::ImuSample s = {{1.5f, 0.5f, -9.0f}, {0, 0, 0}, {0.3f, 0.2f, 0.3f}, 0, 0x0F};
-  corr.apply(s);
+  corr.apply(s, 0x0F);
   EXPECT_NEAR(s.accel_m_s2.x, 1.1f, 1e-6);
   EXPECT_NEAR(s.accel_m_s2.y, 0.9f, 1e-6);
   EXPECT_NEAR(s.accel_m_s2.z, -9.2f, 1e-5);
   EXPECT_NEAR(s.mag_gauss.x, 0.4f, 1e-6);
   EXPECT_NEAR(s.mag_gauss.z, 0.4f, 1e-6);
+  // A compass reading that is not new is left alone (the estimator does not use it).
+  quad::ImuSample stale = {{0, 0, -9.8f}, {0, 0, 0}, {0.3f, 0.2f, 0.3f}, 0, 0x0F};
+  corr.apply(stale, quad::kSensorAccel | quad::kSensorGyro);
+  EXPECT_FLOAT_EQ(stale.mag_gauss.x, 0.3f);
   // A level trim rotates all three vectors: a board that sees level as tilted reads level.
   c.level_up = {0.0872f, 0.0f, -0.9962f};  // 5 deg
   c.done |= calibration::kDoneLevel;
   corr.configure(c);
   EXPECT_TRUE(corr.trimmed());
   quad::ImuSample t = {{0.0872f * 9.8f / 1.1f + 0.5f, -0.5f, -0.9962f * 9.8f + 0.2f}, {0, 0, 0.1f}, {0.1f, 0, -0.1f}, 0, 0x0F};
-  corr.apply(t);
+  corr.apply(t, 0x0F);
   EXPECT_NEAR(t.accel_m_s2.x, 0.0f, 1e-3);
   EXPECT_NEAR(t.accel_m_s2.z, -9.8f, 1e-3);
   EXPECT_NEAR(t.gyro_rad_s.x, 0.1f * 0.0872f, 1e-4);  // the board's z rate is partly the craft's x rate
@@ -236,7 +240,7 @@ TEST_F(SessionTest, LevelTakesTheTiltOfAStillBoard) {
   calibration::Corrector c;
   c.configure(cal);
   quad::ImuSample x = raw;
-  c.apply(x);
+  c.apply(x, 0x0F);
   EXPECT_NEAR(x.accel_m_s2.x, 0, 1e-4);
 }
 

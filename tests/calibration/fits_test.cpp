@@ -209,7 +209,7 @@ TEST_F(Fits, CompassRecoversHardAndSoftIronOverNoiseSeeds) {
         ++count;
       }
       s.mag_gauss = {sum.x / count, sum.y / count, sum.z / count};
-      corr.apply(s);
+      corr.apply(s, 0x0F);
       const double heading = std::atan2(-s.mag_gauss.y, s.mag_gauss.x);  // level craft
       // Level, the heading from magnetic north is the yaw less the field's declination.
       const double d = std::remainder(heading - (yaw - std::atan2(field_[1], field_[0])), 2 * kPi);
