@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "field.h"
@@ -19,6 +20,13 @@ constexpr float kG = 9.80665f;
 constexpr float kDeg = 3.14159265f / 180.0f;
 
 // The board sits pitched 4 deg nose-up on a level frame: level reads as a 4 deg pitch.
+// Prints the console line that starts with `prefix` (the figures a pilot sees).
+void print_line(const std::string& console, const std::string& prefix) {
+  const size_t at = console.find(prefix);
+  if (at == std::string::npos) return;
+  std::printf("%s\n", console.substr(at, console.find('\r', at) - at).c_str());
+}
+
 void tilt_board(Field& f, float pitch_rad) {
   f.board.set_specific_force_m_s2({kG * std::sin(pitch_rad), 0.0f, -kG * std::cos(pitch_rad)});
 }
@@ -279,8 +287,11 @@ TEST(FirmwareCalibration, CompassByGestureRemovesHardAndSoftIronFromTheHeading) 
   }
   f.run_s(0.1);  // the console line
   EXPECT_NE(f.console.find("cal compass: done, saved"), std::string::npos) << f.console;
+  print_line(f.console, "cal compass: done");
   ASSERT_TRUE(f.run_until_saved());
   const float after = heading_error(f, yaw);
+  std::printf("heading error at 60 deg: %.2f deg before, %.2f deg after the compass calibration\n", before / kDeg,
+              after / kDeg);
   EXPECT_LT(std::fabs(after), 1.5f * kDeg) << "before " << before / kDeg << " deg";
   f.eeprom = Field::Eeprom::kKeep;
   f.power_up();
@@ -321,6 +332,7 @@ TEST(FirmwareCalibration, SixPositionFromTheConsoleFindsTheAccelerometerErrors) 
     f.run_s(2.0);
   }
   EXPECT_NE(f.console.find("cal accel: done, saved offset=0.4"), std::string::npos) << f.console;
+  print_line(f.console, "cal accel: done");
   ASSERT_TRUE(f.run_until_saved());
   calibration::Calibration c;
   ASSERT_EQ(f.stored(c), storage::Status::kOk);
