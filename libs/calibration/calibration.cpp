@@ -228,7 +228,7 @@ Command parse_command(const char* line) {
 }
 
 // ---- names ----------------------------------------------------------------------------------
-// Name tables in program memory (a switch over PSTRs becomes a pointer table in SRAM).
+// Name tables in program memory (progmem_name(), hal/progmem.h).
 namespace {
 #define QUAD_NAME(id, text) const char id[] PROGMEM = text;
 QUAD_NAME(kPNone, "none")
@@ -278,13 +278,10 @@ static_assert(sizeof(kMessageNames) / sizeof(kMessageNames[0]) == (uint8_t)Messa
 static_assert(sizeof(kFailureNames) / sizeof(kFailureNames[0]) == (uint8_t)Failure::kNotLevel + 1, "one per Failure");
 static_assert(sizeof(kProcedureNames) / sizeof(kProcedureNames[0]) == (uint8_t)Procedure::kEsc + 1, "one per Procedure");
 
-const char* name_from(const char* const* table, uint8_t count, uint8_t i) {
-  return i < count ? (const char*)pgm_read_ptr(&table[i]) : PSTR("?");
-}
 }  // namespace
 
-const char* procedure_name(Procedure p) { return name_from(kProcedureNames, sizeof kProcedureNames / sizeof *kProcedureNames, (uint8_t)p); }
-const char* failure_name(Failure f) { return name_from(kFailureNames, sizeof kFailureNames / sizeof *kFailureNames, (uint8_t)f); }
-const char* message_name(Message m) { return name_from(kMessageNames, sizeof kMessageNames / sizeof *kMessageNames, (uint8_t)m); }
+const char* procedure_name(Procedure p) { return progmem_name(kProcedureNames, (uint8_t)p); }
+const char* failure_name(Failure f) { return progmem_name(kFailureNames, (uint8_t)f); }
+const char* message_name(Message m) { return progmem_name(kMessageNames, (uint8_t)m); }
 
 }  // namespace calibration

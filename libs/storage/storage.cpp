@@ -28,14 +28,10 @@ const char kBlank[] PROGMEM = "blank";
 const char kNewLayout[] PROGMEM = "new-layout";
 const char kBadCrc[] PROGMEM = "bad-crc";
 const char kOutOfRange[] PROGMEM = "out-of-range";
-// In program memory (a switch over PSTRs becomes a pointer table in SRAM).
 const char* const kStatusNames[] PROGMEM = {kOk, kBlank, kNewLayout, kBadCrc, kOutOfRange};
 }  // namespace
 
-const char* status_name(Status s) {
-  const uint8_t i = (uint8_t)s;
-  return i < sizeof kStatusNames / sizeof kStatusNames[0] ? (const char*)pgm_read_ptr(&kStatusNames[i]) : PSTR("?");
-}
+const char* status_name(Status s) { return progmem_name(kStatusNames, (uint8_t)s); }
 
 uint16_t record_crc(Record r, const void* data) {
   uint8_t h[kHeaderBytes];

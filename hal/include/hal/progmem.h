@@ -37,3 +37,10 @@
 #define pgm_read_float(p) (*(const float*)(p))
 #endif
 #endif
+
+// Entry `index` of a table of names in program memory (a switch over PSTRs would put a pointer
+// table in SRAM), "?" past its end.
+template <unsigned N>
+inline const char* progmem_name(const char* const (&table)[N], unsigned index) {
+  return index < N ? (const char*)pgm_read_ptr(&table[index]) : PSTR("?");
+}
