@@ -37,10 +37,22 @@ TEST(Scenario, ParsesSettingsEventsAndAssertions) {
   EXPECT_EQ(s.assertions[3].cond.text, "reset=power-on");
 }
 
+TEST(Scenario, TheBoardsEepromAndMounting) {
+  sitl::Scenario s;
+  std::string err;
+  ASSERT_TRUE(sitl::parse_scenario("duration 5\n", "t", &s, &err)) << err;
+  EXPECT_FALSE(s.blank_eeprom);  // calibrated on the bench by default
+  ASSERT_TRUE(sitl::parse_scenario("duration 5\neeprom blank\nboard-tilt -2 3.5\n", "t", &s, &err)) << err;
+  EXPECT_TRUE(s.blank_eeprom);
+  EXPECT_DOUBLE_EQ(s.board_roll_deg, -2.0);
+  EXPECT_DOUBLE_EQ(s.board_pitch_deg, 3.5);
+}
+
 TEST(Scenario, RejectsBadInputWithTheLine) {
   const char* bad[] = {"1 roll\n", "1 fly 3\n", "x roll 1500\n", "at 2 expect rol < 3\n", "at 2 expect roll ~ 3\n",
                        "at 2 expect state < armed\n", "1 wire 7 cut\n", "1 sensor lidar absent\n", "duration -1\n",
-                       "at 99 expect roll < 1\n", "from 5 to 4 expect roll < 1\n", "1 glitch 2 0\n", "at 1 roll < 3\n"};
+                       "at 99 expect roll < 1\n", "from 5 to 4 expect roll < 1\n", "1 glitch 2 0\n", "at 1 roll < 3\n",
+                       "eeprom wiped\n", "board-tilt 3\n", "board-tilt 0 45\n"};
   for (const char* text : bad) {
     sitl::Scenario s;
     std::string err;
