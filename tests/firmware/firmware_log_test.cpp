@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "app.h"
+#include "calibration.h"
 #include "card_image.h"
 #include "config.h"
 #include "fake_hal.h"
@@ -22,6 +23,7 @@
 #include "model.h"
 #include "receiver_frame.h"
 #include "sd_card_model.h"
+#include "storage.h"
 
 namespace {
 
@@ -39,6 +41,10 @@ class ClosedLoop {
   explicit ClosedLoop(const std::string& image_path,
                       const devices::SdCard::Config& card_config = devices::SdCard::Config()) {
     hal::fake::reset();
+    // The chip models are ideal: the board as calibrated on the bench (docs/calibration.md).
+    const calibration::Calibration cal =
+        calibration::ideal_board(config::stick_config(), config::kEscCalibrationMin_us, config::kEscCalibrationMax_us);
+    storage::encode(calibration::kRecord, &cal, hal::fake::eeprom_cells() + calibration::kRecord.address);
     // A charged 4S pack on A0 through the divider (arming is refused below 3.5 V a cell).
     const double counts = 16.4 / config::kBatteryDividerRatio / config::kAdcReference_V * 1024.0;
     hal::fake::adc_set_counts(config::kBatteryAdcChannel, (uint16_t)std::min(1023.0, counts + 0.5));
