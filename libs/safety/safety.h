@@ -62,10 +62,11 @@ enum Condition : uint32_t {
   kTumbled = 1ul << 17,          // kTumbleTilt for tumble_ms
   kLanded = 1ul << 18,           // armed (pilot flying) with the throttle low for landed_ms
   kFailsafeLatched = 1ul << 19,  // the failsafe's cause does not recover (sensor, battery)
-  // Field calibration (libs/calibration): "not calibrated" where it matters.
-  kAccelCalibrated = 1ul << 20,  // level or six-position done (or not required, config.h)
-  kEscCalibrated = 1ul << 21,    // the ESCs were taught the throttle range (or not required)
-  kNotCalibrating = 1ul << 22,   // no calibration procedure running (the ESC one drives the motors)
+  // Field calibration (libs/calibration): "not calibrated" where it matters. (Bits 20 and 21
+  // are main's kHeightValid and kTouchdown, libs/altitude.)
+  kAccelCalibrated = 1ul << 22,  // level or six-position done (or not required, config.h)
+  kEscCalibrated = 1ul << 23,    // the ESCs were taught the throttle range (or not required)
+  kNotCalibrating = 1ul << 24,   // no calibration procedure running (the ESC one drives the motors)
 };
 constexpr uint32_t kDerivedConditions =
     kHoldExpired | kDescendExpired | kRcRecovered | kTumbled | kLanded | kFailsafeLatched;
