@@ -9,6 +9,8 @@
 //   (height: sensors feeds the vertical estimator; control runs altitude hold (channel 7), the
 //   failsafe's climb-rate stages, the landing detector and the hover learning; libs/altitude)
 //   gps:     USART2 bytes -> NMEA parser -> Kalman position update
+//   calibration: console commands and stick gestures -> calibration::Session (which sees the
+//            raw IMU sample in the sensors task, before calibration::Corrector) -> EEPROM record
 // and at 10 Hz the navigator (Kalman predict with earth-frame acceleration, mission steering) and
 // the battery monitor (ADC0). Every iteration ends with the reset record refreshed.
 #pragma once
@@ -43,6 +45,7 @@ void gps_task();
 void nav_task();
 void led_task();
 void battery_task();
+void calibration_task();
 
 // What the status report shows (and the log records).
 struct Status {
@@ -78,6 +81,9 @@ struct Status {
   bool alt_hold;               // altitude hold (channel 7) flying
   bool landed;                 // the landing detector
   float hover_collective;      // learnt in flight
+  uint8_t calibration_done;    // calibration::Done bits of the stored record
+  bool calibrating;            // a calibration procedure runs
+  bool calibration_saving;     // the record is being written to the EEPROM
 };
 Status status();
 

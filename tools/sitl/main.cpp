@@ -170,6 +170,8 @@ int main(int argc, char** argv) {
                "progress on stderr: the phase, the firmware's state, the simulated time (default for runs over "
                "10 s; a line rewritten each second on a terminal, else a line per change and every 10 s)");
   app.add_flag("--quiet", quiet, "no progress lines");
+  app.add_flag("--blank-eeprom", opt.blank_eeprom,
+               "a new board: erased EEPROM, so arming is refused until calibrated (default: calibrated on the bench)");
   app.add_flag("--bench", bench, "print the real-time factor and the firmware's timing figures");
   try {
     app.parse(argc, argv);
