@@ -82,10 +82,10 @@ struct Calibration {
   ChannelRange rc[quad::kReceiverChannels];
   uint16_t esc_min_us, esc_max_us;  // the range the ESCs were taught
   uint8_t done;                  // Done bits
-  uint8_t reserved;
-  uint16_t reserved2;            // same size on the AVR and the host (float alignment): tools write it
+  uint8_t reserved;              // 124 bytes: a multiple of 4, so the same size on the AVR and the
+                                 // host (float alignment), which tools write images with
 };
-static_assert(sizeof(Calibration) == 120, "the record must have the same layout on the AVR and the host");
+static_assert(sizeof(Calibration) == 124, "the record must have the same layout on the AVR and the host");
 constexpr uint8_t kLayoutVersion = 1;
 constexpr uint8_t kRecordId = 0xCA;
 // The record at the start of the EEPROM (the EEPROM map: docs/calibration.md; the parameter
