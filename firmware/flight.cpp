@@ -87,6 +87,7 @@ struct Flight {
   gps::NmeaParser gps;
   gps::LocalFrame frame;
   nav::GpsKalman kalman;
+  attitude::GpsAcceleration gps_accel;  // the craft's own acceleration, out of the accelerometer
   nav::Navigator navigator;
   nav::NavOutput nav_out = {};
   bool mission_active = false;
@@ -335,13 +336,15 @@ void gps_task() {
     float north_m, east_m;
     g.frame.to_ne_m(g.gps.location(), north_m, east_m);
     g.kalman.update_position(north_m, east_m);
-    // RMC's speed and course of the same epoch: without them the filter's velocity comes from
-    // the positions alone, a second or more late.
-    if (g.gps.updated(gps::kSpeed) && g.gps.updated(gps::kCourse)) {
-      float vn, ve;
-      gps::ground_velocity_ne_m_s(g.gps, vn, ve);
-      g.kalman.update_velocity(vn, ve);
-    }
+  }
+  // RMC's speed and course: without them the filter's velocity comes from the positions alone, a
+  // second or more late. The EM-406a sends RMC after GGA, so it is not in GGA's epoch above.
+  if (g.gps.updated(gps::kSpeed) && g.gps.updated(gps::kCourse) && g.kalman.initialized() &&
+      gps::is_measured_fix(g.gps)) {
+    float vn, ve;
+    gps::ground_velocity_ne_m_s(g.gps, vn, ve);
+    g.kalman.update_velocity(vn, ve);
+    g.gps_accel.add_velocity(vn, ve, g.now_ms);
   }
   g.gps.clear_updated();
 }
@@ -354,6 +357,7 @@ void nav_task() {
     if (g.estimating) a = attitude::earth_acceleration_m_s2(g.estimator.state(), g.sample.accel_m_s2);
     g.kalman.predict(dt_s, a.x, a.y);
   }
+  g.estimator.set_earth_acceleration(g.gps_accel.north_m_s2(g.now_ms), g.gps_accel.east_m_s2(g.now_ms));
   g.position_valid = g.kalman.initialized() && gps::is_measured_fix(g.gps) &&
                      g.gps.age_ms(gps::kLocation, g.now_ms) < config::kGpsStale_ms;
   if (g.mission_active) {

@@ -256,10 +256,45 @@ bool BaroAltitude::add(float pressure_pa) {
   return true;
 }
 
+// ---- GpsAcceleration ------------------------------------------------------------------------
+
+void GpsAcceleration::add_velocity(float vn, float ve, uint32_t t_ms) {
+  if (!finite(vn) || !finite(ve)) return;
+  const float interval_s = (float)(uint32_t)(t_ms - last_t_ms_) * 0.001f;
+  if (have_velocity_ && interval_s > 0.0f) {
+    if (interval_s <= config_.max_interval_s) {
+      const float k = 1.0f / interval_s;
+      const float an = (vn - last_north_m_s_) * k, ae = (ve - last_east_m_s_) * k;
+      valid_ = an * an + ae * ae <= config_.max_m_s2 * config_.max_m_s2;
+      north_m_s2_ = valid_ ? an : 0.0f;
+      east_m_s2_ = valid_ ? ae : 0.0f;
+    } else {
+      valid_ = false;
+    }
+  }
+  if (have_velocity_ && interval_s <= 0.0f) return;  // a repeated fix says nothing new
+  last_north_m_s_ = vn;
+  last_east_m_s_ = ve;
+  last_t_ms_ = t_ms;
+  have_velocity_ = true;
+}
+
+bool GpsAcceleration::valid(uint32_t now_ms) const {
+  return valid_ && (float)(uint32_t)(now_ms - last_t_ms_) * 0.001f <= config_.max_age_s;
+}
+
+quad::Vec3f remove_acceleration(const quad::Vec3f& f, float forward, float right, float sr,
+                                float cr, float sp, float cp) {
+  // R^T a = Rx(phi)^T Ry(theta)^T (forward, right, 0).
+  const float down_part = sp * forward;
+  return {f.x - cp * forward, f.y - (cr * right + sr * down_part), f.z - (cr * down_part - sr * right)};
+}
+
 // ---- Estimator ------------------------------------------------------------------------------
 
 void Estimator::configure(const Config& config) {
   config_ = config;
+  manoeuvring_ = false;
   filter_.configure(config.filter);
 }
 
@@ -289,6 +324,10 @@ void Estimator::update(const quad::ImuSample& s, uint8_t fresh, float dt_s) {
   }
   // An unhealthy accelerometer is given as zero: the gate then leaves it out.
   quad::Vec3f f = (s.healthy & quad::kSensorAccel) ? s.accel_m_s2 : quad::Vec3f{0.0f, 0.0f, 0.0f};
+  if ((accel_forward_m_s2_ != 0.0f || accel_right_m_s2_ != 0.0f) && (s.healthy & quad::kSensorAccel)) {
+    f = remove_acceleration(f, accel_forward_m_s2_, accel_right_m_s2_, filter_.sin_roll(),
+                            filter_.cos_roll(), filter_.sin_pitch(), filter_.cos_pitch());
+  }
   filter_.update(w, f, dt_s);
   compass_dt_s_ += dt_s;
   if (config_.use_compass && (s.healthy & quad::kSensorMag) && (fresh & quad::kSensorMag)) {
@@ -301,6 +340,26 @@ void Estimator::update(const quad::ImuSample& s, uint8_t fresh, float dt_s) {
   state_.roll_rate_rad_s = w.x;
   state_.pitch_rate_rad_s = w.y;
   state_.yaw_rate_rad_s = w.z;
+}
+
+void Estimator::set_earth_acceleration(float an, float ae) {
+  if (!finite(an) || !finite(ae)) an = ae = 0.0f;
+  const float m = config_.manoeuvre_m_s2;
+  const bool manoeuvring = an * an + ae * ae > m * m;
+  if (manoeuvring != manoeuvring_) {  // a few times a flight, not per call
+    manoeuvring_ = manoeuvring;
+    ComplementaryConfig c = config_.filter;
+    if (manoeuvring) c.tau_s *= config_.manoeuvre_tau_factor;
+    filter_.configure(c);
+  }
+  if (an == 0.0f && ae == 0.0f) {
+    accel_forward_m_s2_ = 0.0f;
+    accel_right_m_s2_ = 0.0f;
+    return;
+  }
+  const float sy = sinf(filter_.yaw_rad()), cy = cosf(filter_.yaw_rad());
+  accel_forward_m_s2_ = an * cy + ae * sy;
+  accel_right_m_s2_ = -an * sy + ae * cy;
 }
 
 void Estimator::update_baro(const quad::BaroSample& b) {

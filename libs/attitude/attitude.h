@@ -172,6 +172,46 @@ class BaroAltitude {
   uint8_t wanted_;
 };
 
+// ---- the craft's own acceleration from GPS velocity ---------------------------------------
+// On a multirotor in sustained horizontal acceleration the accelerometer reads thrust / m along
+// body z, which looks level: the filter then drifts towards level while the craft is tilted (the
+// mission overflew its waypoints by this). ArduPilot's DCM compares the accelerometer with
+// R^T (g - a) instead, a the earth-frame acceleration from successive GPS velocities; this is
+// that a. Horizontal only (NMEA gives no vertical speed). Successive velocity fixes are
+// differenced, so a is the mean over the last fix interval (1 s on the EM-406a, late by about
+// half of it): good for the seconds-long accelerations that fool the filter, not for gusts.
+class GpsAcceleration {
+ public:
+  struct Config {
+    float max_interval_s = 2.5f;  // two fixes further apart than this give no acceleration
+    float max_age_s = 2.5f;       // an acceleration older than this is no longer applied
+    float max_m_s2 = 9.0f;        // a larger difference is a glitch, not a manoeuvre: none
+  };
+  void configure(const Config& config) { config_ = config; clear(); }
+  void clear() { have_velocity_ = false; valid_ = false; north_m_s2_ = 0.0f; east_m_s2_ = 0.0f; }
+  // A velocity fix (north, east, m/s) received at t_ms (the caller's clock, wrap-safe).
+  void add_velocity(float north_m_s, float east_m_s, uint32_t t_ms);
+  // The acceleration to apply at now_ms: zero without two recent fixes.
+  bool valid(uint32_t now_ms) const;
+  float north_m_s2(uint32_t now_ms) const { return valid(now_ms) ? north_m_s2_ : 0.0f; }
+  float east_m_s2(uint32_t now_ms) const { return valid(now_ms) ? east_m_s2_ : 0.0f; }
+
+ private:
+  Config config_;
+  float last_north_m_s_ = 0.0f, last_east_m_s_ = 0.0f;
+  float north_m_s2_ = 0.0f, east_m_s2_ = 0.0f;
+  uint32_t last_t_ms_ = 0;
+  bool have_velocity_ = false;
+  bool valid_ = false;
+};
+
+// The accelerometer's specific force with the craft's own acceleration taken out, f - R^T a,
+// leaving what gravity alone would make it read (-R^T g). a is given in the heading frame
+// (forward = a_n cos(yaw) + a_e sin(yaw), right = -a_n sin(yaw) + a_e cos(yaw), level,
+// horizontal), and roll and pitch as their sines and cosines (the filter keeps them).
+quad::Vec3f remove_acceleration(const quad::Vec3f& f_m_s2, float forward_m_s2, float right_m_s2,
+                                float sin_roll, float cos_roll, float sin_pitch, float cos_pitch);
+
 // ---- the estimator the loop calls ---------------------------------------------------------
 // The step an estimator update should integrate over, from two sample timestamps (wrap-safe):
 // the time the samples really span, so a missed tick makes it longer, bounded so a stall cannot
@@ -190,6 +230,11 @@ class Estimator {
     ComplementaryConfig filter;
     HeadingConfig heading;
     bool use_compass = true;
+    // While the GPS acceleration exceeds manoeuvre_m_s2 the accelerometer weighs less (tau times
+    // manoeuvre_tau_factor): the GPS acceleration is a second late, so through the start and end
+    // of a manoeuvre the corrected reference is still off, and the gyro is the better judge.
+    float manoeuvre_m_s2 = 0.7f;
+    float manoeuvre_tau_factor = 4.0f;
   };
 
   void configure(const Config& config);
@@ -201,6 +246,11 @@ class Estimator {
   void update(const quad::ImuSample& sample, uint8_t fresh, float dt_s);
   // A new barometer reading: altitude above the start point (after its reference is taken).
   void update_baro(const quad::BaroSample& baro);
+  // The craft's earth-frame horizontal acceleration (north, east, m/s^2; GpsAcceleration),
+  // taken out of the accelerometer before it corrects roll and pitch, until the next call. Zero
+  // (the default, and what no GPS fix gives) leaves the accelerometer as it is. Rotated into the
+  // heading frame here with the yaw of now: call it at a few hertz, not per step.
+  void set_earth_acceleration(float north_m_s2, float east_m_s2);
 
   const quad::AttitudeState& state() const { return state_; }
   const ComplementaryFilter& filter() const { return filter_; }
@@ -215,6 +265,8 @@ class Estimator {
   quad::Vec3f bias_ = {0.0f, 0.0f, 0.0f};
   quad::AttitudeState state_ = {};
   float compass_dt_s_ = 0.0f;  // time since the compass last corrected yaw
+  float accel_forward_m_s2_ = 0.0f, accel_right_m_s2_ = 0.0f;  // set_earth_acceleration
+  bool manoeuvring_ = false;  // the filter runs with the longer tau
 };
 
 }  // namespace attitude

@@ -4,7 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <algorithm>
+#include <cstdio>
 #include <random>
+#include <vector>
 
 #include "attitude.h"
 
@@ -397,3 +400,137 @@ TEST(SampleDt, IsTheTimeTheSamplesSpanBoundedBothWays) {
 }
 
 }  // namespace
+
+// ---- the craft's own acceleration (GpsAcceleration, remove_acceleration) ------------------------
+
+TEST(RemoveAcceleration, LeavesWhatGravityAloneWouldRead) {
+  for (double roll : {-30.0, 0.0, 12.0, 40.0}) {
+    for (double pitch : {-25.0, 0.0, 7.0, 35.0}) {
+      for (double yaw : {-120.0, 0.0, 50.0}) {
+        const double r = roll * kDeg, p = pitch * kDeg, y = yaw * kDeg;
+        const V3 a = {2.5, -1.5, 0.0};  // earth-frame acceleration, NED
+        // f = C (a - g), C the earth-to-body rotation, g = (0, 0, g).
+        const V3 f = ned_to_body(r, p, y, {a.x, a.y, a.z - kG});
+        const V3 want = ned_to_body(r, p, y, {0, 0, -kG});
+        const float fwd = (float)(a.x * std::cos(y) + a.y * std::sin(y));
+        const float right = (float)(-a.x * std::sin(y) + a.y * std::cos(y));
+        quad::Vec3f got = attitude::remove_acceleration(f3(f), fwd, right, (float)std::sin(r), (float)std::cos(r),
+                                                        (float)std::sin(p), (float)std::cos(p));
+        EXPECT_NEAR(got.x, want.x, 1e-4) << roll << " " << pitch << " " << yaw;
+        EXPECT_NEAR(got.y, want.y, 1e-4) << roll << " " << pitch << " " << yaw;
+        EXPECT_NEAR(got.z, want.z, 1e-4) << roll << " " << pitch << " " << yaw;
+      }
+    }
+  }
+}
+
+TEST(GpsAcceleration, DifferencesSuccessiveFixesWrapSafe) {
+  attitude::GpsAcceleration g;
+  g.configure({});
+  const uint32_t t0 = 0xFFFFFC00u;  // the millisecond clock wraps between the fixes
+  EXPECT_FALSE(g.valid(t0));
+  g.add_velocity(1.0f, -2.0f, t0);
+  EXPECT_FALSE(g.valid(t0));  // one fix is no acceleration
+  EXPECT_EQ(g.north_m_s2(t0), 0.0f);
+  g.add_velocity(3.0f, -1.0f, t0 + 1000u);
+  EXPECT_TRUE(g.valid(t0 + 1000u));
+  EXPECT_NEAR(g.north_m_s2(t0 + 1000u), 2.0f, 1e-5);
+  EXPECT_NEAR(g.east_m_s2(t0 + 1000u), 1.0f, 1e-5);
+  g.add_velocity(3.0f, -1.0f, t0 + 1000u);  // the same fix again changes nothing
+  EXPECT_NEAR(g.north_m_s2(t0 + 1200u), 2.0f, 1e-5);
+  g.add_velocity(2.0f, -1.0f, t0 + 1500u);  // half a second: twice the rate
+  EXPECT_NEAR(g.north_m_s2(t0 + 1500u), -2.0f, 1e-5);
+  EXPECT_NEAR(g.east_m_s2(t0 + 1500u), 0.0f, 1e-5);
+}
+
+TEST(GpsAcceleration, StaleGappedGlitchedOrGarbageGivesNone) {
+  attitude::GpsAcceleration g;
+  g.configure({});
+  g.add_velocity(0.0f, 0.0f, 1000u);
+  g.add_velocity(2.0f, 0.0f, 2000u);
+  EXPECT_TRUE(g.valid(4500u));
+  EXPECT_FALSE(g.valid(4501u));  // no fix for longer than max_age_s: the fix is lost
+  EXPECT_EQ(g.north_m_s2(5000u), 0.0f);
+  g.add_velocity(4.0f, 0.0f, 6000u);  // 4 s after the last: no difference over such a gap
+  EXPECT_FALSE(g.valid(6000u));
+  g.add_velocity(5.0f, 0.0f, 7000u);  // but the next one pairs with it
+  EXPECT_NEAR(g.north_m_s2(7000u), 1.0f, 1e-5);
+  g.add_velocity(NAN, 0.0f, 8000u);   // garbage is not a fix
+  EXPECT_NEAR(g.north_m_s2(8000u), 1.0f, 1e-5);
+  g.add_velocity(25.0f, 0.0f, 8000u);  // 20 m/s^2 in a second: a glitch
+  EXPECT_FALSE(g.valid(8000u));
+  g.add_velocity(25.0f, 1.0f, 9000u);
+  EXPECT_NEAR(g.east_m_s2(9000u), 1.0f, 1e-5);
+  g.clear();
+  EXPECT_FALSE(g.valid(9000u));
+}
+
+// A coordinated manoeuvre at constant height: the craft tilts (roll and pitch ramps) and holds
+// it for 8 s, accelerating with thrust g / (cos roll cos pitch) along -body z. The accelerometer
+// then reads level-looking specific force throughout. GPS velocity at 1 Hz arrives 0.6 s late,
+// as the EM-406a's sentences do at 4800 baud. Returns the largest roll/pitch error (deg).
+double accelerating_flight_error_deg(bool use_gps) {
+  const double yaw = 50.0 * kDeg, dt = 0.01;
+  const V3 m_ned = {0.2, 0.0, 0.4};  // gauss, no declination
+  attitude::Estimator est;
+  attitude::Estimator::Config cfg;
+  est.configure(cfg);
+  attitude::GpsAcceleration gps;
+  gps.configure({});
+  auto angles = [](double t, double& roll, double& pitch, double& roll_rate, double& pitch_rate) {
+    // 0 until 2 s, ramps over 1.5 s to (-12, -20) deg, held until 11 s, back over 1.5 s.
+    double s = 0, ds = 0;
+    if (t > 2.0 && t < 3.5) { s = (t - 2.0) / 1.5; ds = 1 / 1.5; }
+    else if (t >= 3.5 && t <= 11.0) { s = 1; }
+    else if (t > 11.0 && t < 12.5) { s = 1 - (t - 11.0) / 1.5; ds = -1 / 1.5; }
+    roll = -12 * kDeg * s; pitch = -20 * kDeg * s;
+    roll_rate = -12 * kDeg * ds; pitch_rate = -20 * kDeg * ds;
+  };
+  auto sample = [&](double t) {
+    double r, p, rd, pd;
+    angles(t, r, p, rd, pd);
+    quad::ImuSample s = {};
+    s.accel_m_s2 = {0.0f, 0.0f, (float)(-kG / (std::cos(r) * std::cos(p)))};
+    // Body rates of Euler rates (roll', pitch', yaw' = 0).
+    s.gyro_rad_s = {(float)rd, (float)(pd * std::cos(r)), (float)(-pd * std::sin(r))};
+    s.mag_gauss = f3(ned_to_body(r, p, yaw, m_ned));
+    s.healthy = quad::kSensorAccel | quad::kSensorGyro | quad::kSensorMag;
+    return s;
+  };
+  est.reset(sample(0));
+  double vn = 0, ve = 0, worst = 0;
+  std::vector<std::pair<double, double>> sent;  // velocity at each whole second, for 0.6 s later
+  std::vector<double> sent_e;
+  for (int k = 1; k <= 1600; ++k) {
+    const double t = k * dt;
+    quad::ImuSample s = sample(t);
+    double r, p, rd, pd;
+    angles(t, r, p, rd, pd);
+    // Earth acceleration: C^T f + g, horizontal only at constant height.
+    const double T = kG / (std::cos(r) * std::cos(p));
+    const double ax_b = -(std::sin(p) * std::cos(r)) * T;  // body z thrust in the heading frame
+    const double ay_b = std::sin(r) * T;
+    vn += (ax_b * std::cos(yaw) - ay_b * std::sin(yaw)) * dt;
+    ve += (ax_b * std::sin(yaw) + ay_b * std::cos(yaw)) * dt;
+    if (k % 100 == 0) { sent.push_back({t, vn}); sent_e.push_back(ve); }
+    const uint32_t now_ms = (uint32_t)(k * 10);
+    for (size_t i = 0; i < sent.size(); ++i) {
+      if (std::abs(sent[i].first + 0.6 - t) < dt / 2) gps.add_velocity((float)sent[i].second, (float)sent_e[i], now_ms);
+    }
+    if (use_gps && k % 10 == 0) est.set_earth_acceleration(gps.north_m_s2(now_ms), gps.east_m_s2(now_ms));
+    est.update(s, quad::kSensorAccel | quad::kSensorGyro | quad::kSensorMag, (float)dt);
+    if (getenv("DBG") && k % 25 == 0) std::printf("%.2f %.1f %.1f  %.1f %.1f\n", t, est.state().roll_rad / kDeg, r / kDeg, est.state().pitch_rad / kDeg, p / kDeg);
+    worst = std::max(worst, std::abs(est.state().roll_rad - r) / kDeg);
+    worst = std::max(worst, std::abs(est.state().pitch_rad - p) / kDeg);
+  }
+  return worst;
+}
+
+TEST(Estimator, GpsAccelerationKeepsTheTiltOfASustainedManoeuvre) {
+  const double without = accelerating_flight_error_deg(false);
+  const double with = accelerating_flight_error_deg(true);
+  std::printf("sustained 20 deg / 12 deg manoeuvre: worst tilt error %.1f deg accelerometer only, %.1f deg with GPS acceleration\n",
+              without, with);
+  EXPECT_GT(without, 10.0);  // the level-looking accelerometer wins
+  EXPECT_LT(with, 5.0);
+}
