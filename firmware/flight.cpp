@@ -357,7 +357,8 @@ void nav_task() {
     if (g.estimating) a = attitude::earth_acceleration_m_s2(g.estimator.state(), g.sample.accel_m_s2);
     g.kalman.predict(dt_s, a.x, a.y);
   }
-  g.estimator.set_earth_acceleration(g.gps_accel.north_m_s2(g.now_ms), g.gps_accel.east_m_s2(g.now_ms));
+  g.estimator.set_earth_acceleration(g.gps_accel.north_m_s2(g.now_ms), g.gps_accel.east_m_s2(g.now_ms),
+                                     g.gps_accel.valid(g.now_ms));
   g.position_valid = g.kalman.initialized() && gps::is_measured_fix(g.gps) &&
                      g.gps.age_ms(gps::kLocation, g.now_ms) < config::kGpsStale_ms;
   if (g.mission_active) {

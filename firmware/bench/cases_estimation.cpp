@@ -39,6 +39,13 @@ void bench_estimation_cases() {
   est.reset(s);
   BENCH_CASE("attitude.estimator_update", 20, { est.update(s, 0, 0.01f); });
   BENCH_CASE("attitude.estimator_update_compass", 20, { est.update(s, quad::kSensorMag, 0.01f); });
+  // With the craft's own acceleration taken out of the accelerometer (a GPS fix's difference).
+  attitude::Estimator est_gps = est;
+  BENCH_CASE("attitude.set_earth_acceleration", 20, { est_gps.set_earth_acceleration(g_in[3], g_in[4], true); });
+  BENCH_CASE("attitude.estimator_update_gps_accel", 20, { est_gps.update(s, 0, 0.01f); });
+  attitude::GpsAcceleration ga;
+  BENCH_CASE("attitude.gps_acceleration_add", 20,
+             { ga.add_velocity(g_in[bench_i % 12], g_in[(bench_i + 1) % 12], 1000u * bench_i); });
   quad::BaroSample b = {g_in[10], 20.0f, 0};
   for (uint8_t i = 0; i < 20; ++i) est.update_baro(b);  // the start-point reference
   b.pressure_pa = g_in[11];                               // 25 Pa lower: about 2 m up

@@ -294,7 +294,7 @@ quad::Vec3f remove_acceleration(const quad::Vec3f& f, float forward, float right
 
 void Estimator::configure(const Config& config) {
   config_ = config;
-  manoeuvring_ = false;
+  aided_ = false;
   filter_.configure(config.filter);
 }
 
@@ -342,14 +342,15 @@ void Estimator::update(const quad::ImuSample& s, uint8_t fresh, float dt_s) {
   state_.yaw_rate_rad_s = w.z;
 }
 
-void Estimator::set_earth_acceleration(float an, float ae) {
-  if (!finite(an) || !finite(ae)) an = ae = 0.0f;
-  const float m = config_.manoeuvre_m_s2;
-  const bool manoeuvring = an * an + ae * ae > m * m;
-  if (manoeuvring != manoeuvring_) {  // a few times a flight, not per call
-    manoeuvring_ = manoeuvring;
+void Estimator::set_earth_acceleration(float an, float ae, bool aided) {
+  if (!aided || !finite(an) || !finite(ae)) {
+    aided = false;
+    an = ae = 0.0f;
+  }
+  if (aided != aided_) {  // a few times a flight, not per call
+    aided_ = aided;
     ComplementaryConfig c = config_.filter;
-    if (manoeuvring) c.tau_s *= config_.manoeuvre_tau_factor;
+    if (aided) c.tau_s *= config_.aided_tau_factor;
     filter_.configure(c);
   }
   if (an == 0.0f && ae == 0.0f) {

@@ -230,11 +230,11 @@ class Estimator {
     ComplementaryConfig filter;
     HeadingConfig heading;
     bool use_compass = true;
-    // While the GPS acceleration exceeds manoeuvre_m_s2 the accelerometer weighs less (tau times
-    // manoeuvre_tau_factor): the GPS acceleration is a second late, so through the start and end
-    // of a manoeuvre the corrected reference is still off, and the gyro is the better judge.
-    float manoeuvre_m_s2 = 0.7f;
-    float manoeuvre_tau_factor = 4.0f;
+    // While the GPS acceleration is known (aided) the accelerometer weighs less: tau times
+    // aided_tau_factor (4 s, near ArduPilot DCM's AHRS_RP_P 0.2). The GPS acceleration is a
+    // second late, so through the start and end of a manoeuvre the corrected reference is still
+    // off, and the gyro is the better judge; without GPS the accelerometer is all there is.
+    float aided_tau_factor = 4.0f;
   };
 
   void configure(const Config& config);
@@ -247,10 +247,10 @@ class Estimator {
   // A new barometer reading: altitude above the start point (after its reference is taken).
   void update_baro(const quad::BaroSample& baro);
   // The craft's earth-frame horizontal acceleration (north, east, m/s^2; GpsAcceleration),
-  // taken out of the accelerometer before it corrects roll and pitch, until the next call. Zero
-  // (the default, and what no GPS fix gives) leaves the accelerometer as it is. Rotated into the
-  // heading frame here with the yaw of now: call it at a few hertz, not per step.
-  void set_earth_acceleration(float north_m_s2, float east_m_s2);
+  // taken out of the accelerometer before it corrects roll and pitch, until the next call.
+  // aided false (the default, and what no GPS fix gives) leaves the accelerometer as it is.
+  // Rotated into the heading frame here with the yaw of now: call it at a few hertz, not per step.
+  void set_earth_acceleration(float north_m_s2, float east_m_s2, bool aided);
 
   const quad::AttitudeState& state() const { return state_; }
   const ComplementaryFilter& filter() const { return filter_; }
@@ -266,7 +266,7 @@ class Estimator {
   quad::AttitudeState state_ = {};
   float compass_dt_s_ = 0.0f;  // time since the compass last corrected yaw
   float accel_forward_m_s2_ = 0.0f, accel_right_m_s2_ = 0.0f;  // set_earth_acceleration
-  bool manoeuvring_ = false;  // the filter runs with the longer tau
+  bool aided_ = false;  // the filter runs with the longer tau
 };
 
 }  // namespace attitude

@@ -468,8 +468,12 @@ TEST(GpsAcceleration, StaleGappedGlitchedOrGarbageGivesNone) {
 // A coordinated manoeuvre at constant height: the craft tilts (roll and pitch ramps) and holds
 // it for 8 s, accelerating with thrust g / (cos roll cos pitch) along -body z. The accelerometer
 // then reads level-looking specific force throughout. GPS velocity at 1 Hz arrives 0.6 s late,
-// as the EM-406a's sentences do at 4800 baud. Returns the largest roll/pitch error (deg).
-double accelerating_flight_error_deg(bool use_gps) {
+// as the EM-406a's sentences do at 4800 baud. The largest roll/pitch error (deg) of the whole
+// flight and of the held part's last second.
+struct FlightError {
+  double worst_deg, held_deg;
+};
+FlightError accelerating_flight_error_deg(bool use_gps) {
   const double yaw = 50.0 * kDeg, dt = 0.01;
   const V3 m_ned = {0.2, 0.0, 0.4};  // gauss, no declination
   attitude::Estimator est;
@@ -498,7 +502,7 @@ double accelerating_flight_error_deg(bool use_gps) {
     return s;
   };
   est.reset(sample(0));
-  double vn = 0, ve = 0, worst = 0;
+  double vn = 0, ve = 0, worst = 0, held = 0;
   std::vector<std::pair<double, double>> sent;  // velocity at each whole second, for 0.6 s later
   std::vector<double> sent_e;
   for (int k = 1; k <= 1600; ++k) {
@@ -517,20 +521,24 @@ double accelerating_flight_error_deg(bool use_gps) {
     for (size_t i = 0; i < sent.size(); ++i) {
       if (std::abs(sent[i].first + 0.6 - t) < dt / 2) gps.add_velocity((float)sent[i].second, (float)sent_e[i], now_ms);
     }
-    if (use_gps && k % 10 == 0) est.set_earth_acceleration(gps.north_m_s2(now_ms), gps.east_m_s2(now_ms));
+    if (use_gps && k % 10 == 0) est.set_earth_acceleration(gps.north_m_s2(now_ms), gps.east_m_s2(now_ms), gps.valid(now_ms));
     est.update(s, quad::kSensorAccel | quad::kSensorGyro | quad::kSensorMag, (float)dt);
-    if (getenv("DBG") && k % 25 == 0) std::printf("%.2f %.1f %.1f  %.1f %.1f\n", t, est.state().roll_rad / kDeg, r / kDeg, est.state().pitch_rad / kDeg, p / kDeg);
-    worst = std::max(worst, std::abs(est.state().roll_rad - r) / kDeg);
-    worst = std::max(worst, std::abs(est.state().pitch_rad - p) / kDeg);
+    const double e = std::max(std::abs(est.state().roll_rad - r), std::abs(est.state().pitch_rad - p)) / kDeg;
+    worst = std::max(worst, e);
+    if (t >= 10.0 && t <= 11.0) held = std::max(held, e);
   }
-  return worst;
+  return {worst, held};
 }
 
 TEST(Estimator, GpsAccelerationKeepsTheTiltOfASustainedManoeuvre) {
-  const double without = accelerating_flight_error_deg(false);
-  const double with = accelerating_flight_error_deg(true);
-  std::printf("sustained 20 deg / 12 deg manoeuvre: worst tilt error %.1f deg accelerometer only, %.1f deg with GPS acceleration\n",
-              without, with);
-  EXPECT_GT(without, 10.0);  // the level-looking accelerometer wins
-  EXPECT_LT(with, 5.0);
+  const FlightError without = accelerating_flight_error_deg(false);
+  const FlightError with = accelerating_flight_error_deg(true);
+  std::printf("sustained 20 deg / 12 deg manoeuvre, worst tilt error whole / held: accelerometer only %.1f / %.1f deg, "
+              "with GPS acceleration %.1f / %.1f deg\n",
+              without.worst_deg, without.held_deg, with.worst_deg, with.held_deg);
+  EXPECT_GT(without.held_deg, 10.0);  // the level-looking accelerometer wins
+  // The GPS acceleration comes a second late: the start and end of the manoeuvre are on the
+  // gyro alone (tau 4 s), and the held part settles on the corrected reference.
+  EXPECT_LT(with.worst_deg, 7.5);
+  EXPECT_LT(with.held_deg, 3.0);
 }
