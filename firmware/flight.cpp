@@ -337,13 +337,13 @@ void gps_task() {
     g.frame.to_ne_m(g.gps.location(), north_m, east_m);
     g.kalman.update_position(north_m, east_m);
   }
-  // RMC's speed and course: without them the filter's velocity comes from the positions alone, a
-  // second or more late. The EM-406a sends RMC after GGA, so it is not in GGA's epoch above.
-  if (g.gps.updated(gps::kSpeed) && g.gps.updated(gps::kCourse) && g.kalman.initialized() &&
-      gps::is_measured_fix(g.gps)) {
+  // RMC's speed and course (the EM-406a sends RMC after GGA, GSA and GSV, so not in GGA's epoch
+  // above) give the craft's own acceleration to the estimator. Not to the Kalman filter: RMC
+  // arrives ~0.9 s after its second, and taken as the velocity of now it made the mission's
+  // position hold circle +-8 m (docs/flight-test.md); its velocity comes from the positions.
+  if (g.gps.updated(gps::kSpeed) && g.gps.updated(gps::kCourse) && gps::is_measured_fix(g.gps)) {
     float vn, ve;
     gps::ground_velocity_ne_m_s(g.gps, vn, ve);
-    g.kalman.update_velocity(vn, ve);
     g.gps_accel.add_velocity(vn, ve, g.now_ms);
   }
   g.gps.clear_updated();
