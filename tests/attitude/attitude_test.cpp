@@ -542,3 +542,33 @@ TEST(Estimator, GpsAccelerationKeepsTheTiltOfASustainedManoeuvre) {
   EXPECT_LT(with.worst_deg, 7.5);
   EXPECT_LT(with.held_deg, 3.0);
 }
+
+TEST(Estimator, WithoutGpsAccelerationItIsTodaysEstimator) {
+  // Not aided (no fix): whatever acceleration is passed, the same angles as never calling it.
+  attitude::Estimator plain, unaided, aided;
+  for (attitude::Estimator* e : {&plain, &unaided, &aided}) e->configure(attitude::Estimator::Config());
+  quad::ImuSample s = {};
+  s.accel_m_s2 = still_accel(10 * kDeg, -5 * kDeg);
+  s.gyro_rad_s = {0.0f, 0.0f, 0.0f};
+  s.healthy = quad::kSensorAccel | quad::kSensorGyro;
+  quad::ImuSample level = s;
+  level.accel_m_s2 = still_accel(0, 0);
+  for (attitude::Estimator* e : {&plain, &unaided, &aided}) e->reset(level);
+  unaided.set_earth_acceleration(3.0f, -2.0f, false);
+  aided.set_earth_acceleration(0.0f, 0.0f, true);  // aided, still: only the longer tau
+  for (int k = 0; k < 100; ++k) {
+    plain.update(s, 0, 0.01f);
+    unaided.update(s, 0, 0.01f);
+    aided.update(s, 0, 0.01f);
+  }
+  EXPECT_EQ(unaided.state().roll_rad, plain.state().roll_rad);
+  EXPECT_EQ(unaided.state().pitch_rad, plain.state().pitch_rad);
+  // 1 s towards a 10 deg tilt: tau 1 s gets ~63 %, tau 4 s ~22 %.
+  EXPECT_NEAR(plain.state().roll_rad / kDeg, 10 * (1 - std::exp(-1.0)), 0.3);
+  EXPECT_NEAR(aided.state().roll_rad / kDeg, 10 * (1 - std::exp(-0.25)), 0.3);
+  // The fix lost: back to tau 1 s.
+  aided.set_earth_acceleration(0.0f, 0.0f, false);
+  EXPECT_NEAR(aided.filter().blend_weight(), 4.0f / 4.01f, 1e-6);  // of the last update
+  aided.update(s, 0, 0.01f);
+  EXPECT_NEAR(aided.filter().blend_weight(), 1.0f / 1.01f, 1e-6);
+}
