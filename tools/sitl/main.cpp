@@ -234,16 +234,23 @@ int main(int argc, char** argv) {
                 sim->simulated_seconds(), sim->wall_seconds(), rtf, sim->cpu_seconds(), rtf_cpu);
     const auto& loop = t["loop_busy_cycles"];
     if (loop["count"].get<uint64_t>() > 0) {
-      std::printf("loop busy (tick to sleep): mean %.0f max %llu cycles of %d; overruns %llu\n", loop["mean"].get<double>(),
-                  (unsigned long long)loop["max"].get<uint64_t>(), t["period_cycles"].get<int>(),
+      std::printf("loop busy (tick to sleep): mean %.0f p99 %llu max %llu cycles of %llu; overruns %llu\n",
+                  loop["mean"].get<double>(), (unsigned long long)loop["p99"].get<uint64_t>(),
+                  (unsigned long long)loop["max"].get<uint64_t>(), (unsigned long long)t["period_cycles"].get<uint64_t>(),
                   (unsigned long long)t["loop_overruns"].get<uint64_t>());
+      const auto& w = t["worst_iteration"];
+      std::printf("worst iteration: %llu cycles at %.3f s:", (unsigned long long)w["cycles"].get<uint64_t>(),
+                  w["t_s"].get<double>());
+      for (const auto& r : w["tasks"]) std::printf(" %s %u", r["name"].get<std::string>().c_str(), r["us"].get<unsigned>());
+      std::printf(" (us)\n");
       std::printf("tick jitter: max %llu cycles, mean %.1f\n", (unsigned long long)t["tick_jitter_cycles"]["max"].get<uint64_t>(),
                   t["tick_jitter_cycles"]["mean"].get<double>());
     }
     for (const auto& task : t["tasks"]) {
-      std::printf("task %-14s %3d Hz runs %7llu mean %7.1f max %7.1f us budget %5d us overruns %d\n",
+      std::printf("task %-14s %3d Hz runs %7llu mean %7.1f p99 %5d max %7.1f us budget %5d us overruns %d\n",
                   task["name"].get<std::string>().c_str(), task["rate_hz"].get<int>(),
-                  (unsigned long long)task["runs"].get<uint64_t>(), task["mean_us"].get<double>(), task["max_us"].get<double>(),
+                  (unsigned long long)task["runs"].get<uint64_t>(), task["mean_us"].get<double>(),
+                  task["p99_us"].get<int>(), task["max_us"].get<double>(),
                   task["budget_us"].get<int>(), task["overruns"].get<int>());
     }
     for (auto it = t["isr_cycles"].begin(); it != t["isr_cycles"].end(); ++it) {

@@ -92,14 +92,18 @@ struct Value {
   std::string str;
 };
 
-// Minimal running statistics with a fixed-width histogram.
+// Minimal running statistics with a fixed-width histogram; with `keep`, every value too, for the
+// 99th percentile (a 40 s bench keeps ~4,000 a series).
 struct Spread {
   uint64_t n = 0;
   double sum = 0, sum2 = 0;
   uint64_t max = 0, min = UINT64_MAX;
   std::map<uint64_t, uint64_t> histogram;  // bin start -> count
   uint64_t bin = 0;
+  bool keep = false;
+  std::vector<uint64_t> values;
   void add(uint64_t v) {
+    if (keep) values.push_back(v);
     ++n;
     sum += (double)v;
     sum2 += (double)v * (double)v;
@@ -113,6 +117,7 @@ struct Spread {
       j["mean"] = std::round(sum / (double)n * 10) / 10;
       j["max"] = max;
       j["min"] = min;
+      if (keep) j["p99"] = percentile(0.99);
     }
     if (bin && n) {
       nlohmann::json h = nlohmann::json::array();
@@ -121,6 +126,15 @@ struct Spread {
       j["histogram"] = h;
     }
     return j;
+  }
+  // Nearest-rank percentile: the smallest value with at least q of the values at or below it.
+  uint64_t percentile(double q) const {
+    if (values.empty()) return 0;
+    std::vector<uint64_t> v(values);
+    size_t rank = (size_t)std::ceil(q * (double)v.size());
+    rank = rank ? rank - 1 : 0;
+    std::nth_element(v.begin(), v.begin() + (long)rank, v.end());
+    return v[rank];
   }
 };
 
@@ -207,6 +221,10 @@ struct Simulation::Impl {
   uint64_t tick_at = 0, last_tick_at = 0;
   Spread loop, tick_interval, jitter;
   uint64_t loop_overruns = 0;
+  uint64_t loop_period_cycles = 0;  // period_cycles()
+  // The longest iteration and what ran in it: (task index, us).
+  uint64_t worst_iteration_cycles = 0, worst_iteration_at = 0;
+  std::vector<std::pair<size_t, uint32_t>> worst_iteration;
   std::map<int, Spread> isr;
   std::map<int, uint64_t> isr_entry;
   uint16_t heap_start = 0;
@@ -445,7 +463,6 @@ struct Simulation::Impl {
     if (spi && spi->slave()) spi->slave()->set_time_us(t_us);
     read_console();
     pump_udp();
-    sample_tasks();
     check_assertions(false);
     metrics(dt);
     if (now() >= next_trace) {
@@ -781,9 +798,22 @@ struct Simulation::Impl {
       }
     }
   }
+  // The loop period the image was built with: sched::LoopStats keeps it as its first member
+  // (firmware/app.cpp: g_loop_stats, set from config::kLoopPeriodCycles by its constructor).
+  uint64_t period_cycles() {
+    if (!loop_period_cycles) {
+      for (const auto& kv : symbols) {
+        if (kv.first.find("g_loop_stats") == std::string::npos || kv.second.value < 0x800000) continue;
+        const uint32_t a = kv.second.value - 0x800000;
+        loop_period_cycles = ram16(a) | (ram16(a + 2) << 16);
+      }
+      if (!loop_period_cycles) loop_period_cycles = 160000;  // an image without the symbol: 100 Hz
+    }
+    return loop_period_cycles;
+  }
   void on_tick(uint64_t t) {
     if (in_iteration) ++loop_overruns;  // the previous iteration has not slept yet
-    const uint64_t period = 160000;     // firmware/config.h: 16 MHz / 100 Hz
+    const uint64_t period = period_cycles();
     if (last_tick_at) {
       const uint64_t d = t - last_tick_at;
       tick_interval.add(d);
@@ -797,7 +827,15 @@ struct Simulation::Impl {
     Impl* s = of(avr);
     if (s->in_iteration) {
       s->in_iteration = false;
-      s->loop.add(s->now() - s->tick_at);
+      const uint64_t busy = s->now() - s->tick_at;
+      const bool worst = busy > s->loop.max || !s->loop.n;
+      s->loop.add(busy);
+      // Every task that ran in this iteration has finished: its last_us is this run's.
+      s->sample_tasks(worst ? &s->worst_iteration : nullptr);
+      if (worst) {
+        s->worst_iteration_cycles = busy;
+        s->worst_iteration_at = s->tick_at;
+      }
     }
   }
   void paint_stack() {
@@ -865,6 +903,7 @@ struct Simulation::Impl {
       }
     }
     find_tasks();
+    loop.keep = true;
     rng.seed(opt.scenario.seed);
     board->install_pcint2();
     twi.reset(new avrsim::TwiUnit(avr, [this](uint8_t a) { return lookup(a); }));
@@ -992,20 +1031,39 @@ struct Simulation::Impl {
       return;
     }
     task_runs_seen.assign(task_specs->size / 8, 0);
-    task_us.assign(task_specs->size / 8, Spread());
+    Spread kept;
+    kept.keep = true;
+    task_us.assign(task_specs->size / 8, kept);
   }
   uint32_t ram16(uint32_t a) const { return (uint32_t)(avr->data[a] | (avr->data[a + 1] << 8)); }
-  // Each physics step (1 ms) is shorter than any task's period (10 ms at 100 Hz): every run is seen.
-  void sample_tasks() {
+  // Called when the loop goes to sleep, so every run is seen at any loop rate. `ran`: the tasks of
+  // this iteration.
+  void sample_tasks(std::vector<std::pair<size_t, uint32_t>>* ran = nullptr) {
     if (!task_stats) return;
+    if (ran) ran->clear();
     for (size_t i = 0; i < task_runs_seen.size(); ++i) {
       const uint32_t st = task_stats->value - 0x800000 + 10 * (uint32_t)i;
       const uint32_t runs = ram16(st) | (ram16(st + 2) << 16);
       if (runs != task_runs_seen[i]) {
-        if (runs > task_runs_seen[i]) task_us[i].add(ram16(st + 4));
+        if (runs > task_runs_seen[i]) {
+          task_us[i].add(ram16(st + 4));
+          if (ran) ran->push_back({i, ram16(st + 4)});
+        }
         task_runs_seen[i] = runs;
       }
     }
+  }
+  std::string task_name(uint32_t i) const {
+    const uint32_t sp = task_specs->value - 0x800000 + 8 * i;
+    std::string name;
+    for (uint32_t a = ram16(sp + 6); a < avr->flashend && avr->flash[a] && name.size() < 32; ++a) name += (char)avr->flash[a];
+    return name;
+  }
+  nlohmann::json worst_iteration_json() const {
+    nlohmann::json tasks = nlohmann::json::array();
+    if (task_specs)
+      for (const auto& r : worst_iteration) tasks.push_back({{"name", task_name((uint32_t)r.first)}, {"us", r.second}});
+    return {{"cycles", worst_iteration_cycles}, {"t_s", (double)worst_iteration_at / 16e6}, {"tasks", tasks}};
   }
 
   nlohmann::json tasks_json() {
@@ -1018,15 +1076,14 @@ struct Simulation::Impl {
       // sched::TaskSpec on avr-gcc: run (2), rate_hz (2), budget_us (2), name (2, flash)
       const uint32_t sp = specs->value - 0x800000 + 8 * i;
       const uint32_t st = stats->value - 0x800000 + 10 * i;
-      std::string name;
-      for (uint32_t a = ram16(sp + 6); a < avr->flashend && avr->flash[a] && name.size() < 32; ++a) name += (char)avr->flash[a];
-      out.push_back({{"name", name},
+      out.push_back({{"name", task_name(i)},
                      {"rate_hz", ram16(sp + 2)},
                      {"budget_us", ram16(sp + 4)},
                      {"runs", ram16(st) | (ram16(st + 2) << 16)},
                      {"max_us", ram16(st + 6)},
                      {"max_cycles", ram16(st + 6) * 16},
                      {"overruns", ram16(st + 8)},
+                     {"p99_us", task_us[i].percentile(0.99)},
                      {"mean_us", task_us[i].n ? std::round(task_us[i].sum / (double)task_us[i].n * 10) / 10 : 0.0},
                      {"mean_cycles", task_us[i].n ? std::round(task_us[i].sum / (double)task_us[i].n * 16) : 0.0}});
     }
@@ -1147,8 +1204,9 @@ nlohmann::json Simulation::summary() const {
   timing["loop_overruns"] = s.loop_overruns;
   timing["tick_interval_cycles"] = s.tick_interval.json();
   timing["tick_jitter_cycles"] = s.jitter.json();
-  timing["period_cycles"] = 160000;
+  timing["period_cycles"] = s.period_cycles();
   timing["tasks"] = s.tasks_json();
+  timing["worst_iteration"] = s.worst_iteration_json();
   nlohmann::json isr = nlohmann::json::object();
   for (const auto& kv : s.isr) {
     const char* n = vector_name(kv.first);
