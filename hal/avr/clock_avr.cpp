@@ -8,13 +8,19 @@
 #include "hal_avr_internal.h"
 #include "clock_compose.h"
 
+namespace hal {
+namespace detail {
+volatile uint32_t g_timer5_overflows = 0;
+}  // namespace detail
+}  // namespace hal
+
 namespace {
-volatile uint32_t g_overflows = 0;
+using hal::detail::g_timer5_overflows;
 volatile uint16_t g_tick_period = 0;
 volatile uint16_t g_ticks_pending = 0;
 }  // namespace
 
-ISR(TIMER5_OVF_vect) { g_overflows = g_overflows + 1; }
+ISR(TIMER5_OVF_vect) { g_timer5_overflows = g_timer5_overflows + 1; }
 
 ISR(TIMER5_COMPA_vect) {
   OCR5A = (uint16_t)(OCR5A + g_tick_period);
@@ -27,7 +33,7 @@ namespace detail {
 uint32_t now_ticks_irqs_off() {
   uint16_t tcnt = TCNT5;
   bool pending = TIFR5 & (1 << TOV5);
-  return compose_ticks(g_overflows, tcnt, pending);
+  return compose_ticks(g_timer5_overflows, tcnt, pending);
 }
 }  // namespace detail
 
@@ -38,7 +44,7 @@ void init() {
     TCCR5A = 0;
     TCCR5B = 0;
     TCNT5 = 0;
-    g_overflows = 0;
+    g_timer5_overflows = 0;
     TIFR5 = (1 << TOV5) | (1 << OCF5A);
     TIMSK5 = (1 << TOIE5);
     TCCR5B = (1 << CS51);  // clk/8: 2 MHz
@@ -57,7 +63,7 @@ uint32_t now_us() {
   ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
     uint16_t tcnt = TCNT5;
     bool pending = TIFR5 & (1 << TOV5);
-    t = detail::compose_us(g_overflows, tcnt, pending);
+    t = detail::compose_us(g_timer5_overflows, tcnt, pending);
   }
   return t;
 }

@@ -3,17 +3,30 @@
 #include <util/atomic.h>
 
 #include "hal/pulse_capture.h"
+#include "edge_ring.h"
 #include "hal_avr_internal.h"
-#include "pulse_decoder.h"
 
 namespace {
-hal::detail::PulseDecoder g_decoder;
-}
+hal::detail::EdgeRing g_edges;
+hal::detail::PulseDecoder g_decoder;  // the reader's: pulse_capture::read() feeds it
 
-// Timestamp first (the edge is as old as the ISR latency already), then store.
+struct IrqLock {
+  struct Guard {
+    uint8_t sreg = SREG;
+    Guard() { cli(); }
+    ~Guard() { SREG = sreg; }
+  };
+  static uint32_t overflows() { return hal::detail::g_timer5_overflows; }
+  static uint8_t levels() { return (uint8_t)(PINK & 0x3F); }
+};
+}  // namespace
+
+// Timestamp first (TCNT5, then TOV5, as clock_compose.h wants), then store; decoding is the
+// reader's (edge_ring.h).
 ISR(PCINT2_vect) {
-  uint32_t now = hal::detail::now_ticks_irqs_off();
-  g_decoder.on_edge((uint8_t)(PINK & 0x3F), now);
+  const uint16_t tcnt = TCNT5;
+  const uint8_t levels = (uint8_t)((PINK & 0x3F) | ((TIFR5 & (1 << TOV5)) ? hal::detail::EdgeRing::kTovPending : 0));
+  g_edges.push(tcnt, (uint16_t)hal::detail::g_timer5_overflows, levels);
 }
 
 namespace hal {
@@ -23,6 +36,7 @@ void init() {
   ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
     DDRK &= (uint8_t)~0x3F;
     PORTK |= 0x3F;
+    g_edges.reset();
     g_decoder.reset((uint8_t)(PINK & 0x3F));
     PCMSK2 = 0x3F;
     PCIFR = (1 << PCIF2);
@@ -31,7 +45,8 @@ void init() {
 }
 
 void read(Snapshot& out) {
-  ATOMIC_BLOCK(ATOMIC_RESTORESTATE) { out = g_decoder.snapshot(); }
+  hal::detail::drain<IrqLock>(g_edges, g_decoder);
+  out = g_decoder.snapshot();
 }
 
 }  // namespace pulse_capture

@@ -37,6 +37,14 @@ class PulseDecoder {
     snap_.pin_levels = levels_;
   }
 
+  // Edges were lost: forget the rises seen (a fall after a lost edge would pair with the wrong
+  // rise) and start from the pin levels now. Completed pulses stay in the snapshot.
+  void resync(uint8_t levels) {
+    rose_ = 0;
+    levels_ = (uint8_t)(levels & 0x3F);
+    snap_.pin_levels = levels_;
+  }
+
   const pulse_capture::Snapshot& snapshot() const { return snap_; }
 
  private:

@@ -1,6 +1,7 @@
 // Host fakes for the simple peripherals: SPI, ESC PWM, pulse capture, GPIO, EEPROM, system.
 #include <string.h>
 
+#include "edge_ring.h"
 #include "eeprom_range.h"
 #include "fake_hal.h"
 #include "hal/adc.h"
@@ -30,12 +31,22 @@ constexpr uint8_t kSpiSelectMask = 1u << 0;
 uint16_t g_esc_frame_hz = 0;
 uint16_t g_esc_pulse[esc::kOutputCount] = {};
 
-detail::PulseDecoder g_decoder;
+detail::EdgeRing g_edges;      // what the fake "ISR" stores, as on the AVR
+detail::PulseDecoder g_decoder;  // the reader's
 
 constexpr uint8_t kPorts = 11;
 uint8_t g_port_out[kPorts] = {};
 uint8_t g_port_ddr[kPorts] = {};
 uint8_t g_port_in[kPorts] = {};
+// The host's interrupts are the test calling in: no lock; the clock is composed already, so the
+// overflow count is its upper half and no TOV is ever pending.
+struct HostLock {
+  struct Guard {
+    Guard() {}  // user-provided: a scope guard, not an unused variable
+  };
+  static uint32_t overflows() { return clock::now_ticks() >> 16; }
+  static uint8_t levels() { return (uint8_t)(g_port_in[(uint8_t)gpio::Port::K] & 0x3F); }
+};
 
 uint8_t g_reset_cause = system::kResetPowerOn;
 bool g_wdt_on = false;
@@ -96,7 +107,8 @@ void spi_attach(SpiDevice* device) {
 uint32_t spi_bytes() { return g_spi_bytes; }
 void pulse_capture_set_levels(uint8_t levels) {
   g_port_in[(uint8_t)gpio::Port::K] = levels;
-  g_decoder.on_edge((uint8_t)(levels & 0x3F), clock::now_ticks());
+  const uint32_t now = clock::now_ticks();
+  g_edges.push((uint16_t)now, (uint16_t)(now >> 16), (uint8_t)(levels & 0x3F));
 }
 uint8_t gpio_port_output(uint8_t port_index) { return port_index < kPorts ? g_port_out[port_index] : 0; }
 uint8_t gpio_port_direction(uint8_t port_index) { return port_index < kPorts ? g_port_ddr[port_index] : 0; }
@@ -119,7 +131,10 @@ void reset_esc() {
   g_esc_frame_hz = 0;
   for (uint16_t& p : g_esc_pulse) p = 0;
 }
-void reset_pulse_capture() { g_decoder.reset(0x3F); }
+void reset_pulse_capture() {
+  g_edges.reset();
+  g_decoder.reset(0x3F);
+}
 void reset_gpio() {
   memset(g_port_out, 0, sizeof g_port_out);
   memset(g_port_ddr, 0, sizeof g_port_ddr);
@@ -188,8 +203,14 @@ uint16_t frame_hz() { return g_esc_frame_hz; }
 
 // ---- pulse capture -------------------------------------------------------------------------
 namespace pulse_capture {
-void init() { g_decoder.reset(0x3F); }
-void read(Snapshot& out) { out = g_decoder.snapshot(); }
+void init() {
+  g_edges.reset();
+  g_decoder.reset(0x3F);
+}
+void read(Snapshot& out) {
+  detail::drain<HostLock>(g_edges, g_decoder);
+  out = g_decoder.snapshot();
+}
 }  // namespace pulse_capture
 
 // ---- GPIO ----------------------------------------------------------------------------------
