@@ -18,24 +18,40 @@ set(QUAD_FLASH_BUDGET_BYTES ${QUAD_FLASH_BUDGET_DEFAULT} CACHE STRING "Build fai
 # The budgets are defined with the board (cmake/QuadBoard.cmake), which says why.
 set(QUAD_RAM_BUDGET_BYTES ${QUAD_RAM_BUDGET_DEFAULT} CACHE STRING "Build fails when .data + .bss exceeds this")
 
-add_executable(quadfc main.cpp ${QUAD_FIRMWARE_SOURCES})
-set_target_properties(quadfc PROPERTIES OUTPUT_NAME quadfc SUFFIX .elf)
-target_compile_definitions(quadfc PRIVATE QUAD_VERSION="${QUAD_VERSION_STRING}")
-target_compile_options(quadfc PRIVATE ${QUAD_TARGET_WARNINGS})
-target_link_libraries(quadfc PRIVATE ${QUAD_FIRMWARE_LIBS})
-# -flto -Os at the link: the whole image optimised across libraries (toolchain-avr.cmake).
-target_link_options(quadfc PRIVATE -flto -Os -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/quadfc.map -Wl,--cref)
+# The loop rate (firmware/config.h derives everything rate-dependent from it). quadfc.elf is built
+# at QUAD_LOOP_HZ; quadfc-200hz.elf and quadfc-400hz.elf are the same sources at those rates, for
+# the simulator's scenarios (tests/tools/sitl) and for users who want to try them.
+set(QUAD_LOOP_HZ 100 CACHE STRING "Main loop rate of quadfc.elf in Hz (divides 1,000,000 and 2,000,000; 31..400)")
+function(quad_firmware_image target loop_hz)
+  add_executable(${target} main.cpp ${QUAD_FIRMWARE_SOURCES})
+  set_target_properties(${target} PROPERTIES OUTPUT_NAME ${target} SUFFIX .elf)
+  target_compile_definitions(${target} PRIVATE QUAD_VERSION="${QUAD_VERSION_STRING}" QUAD_LOOP_HZ=${loop_hz})
+  target_compile_options(${target} PRIVATE ${QUAD_TARGET_WARNINGS})
+  target_link_libraries(${target} PRIVATE ${QUAD_FIRMWARE_LIBS})
+  # -flto -Os at the link: the whole image optimised across libraries (toolchain-avr.cmake).
+  target_link_options(${target} PRIVATE -flto -Os -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/${target}.map -Wl,--cref)
+  set(elf ${CMAKE_CURRENT_BINARY_DIR}/${target}.elf)
+  set(hex ${CMAKE_CURRENT_BINARY_DIR}/${target}.hex)
+  # quadfc's report keeps its name (tools/test, tools/demo and the README read it).
+  set(report ${CMAKE_CURRENT_BINARY_DIR}/${target}-size-report.txt)
+  if(target STREQUAL "quadfc")
+    set(report ${CMAKE_CURRENT_BINARY_DIR}/size-report.txt)
+  endif()
+  add_custom_command(TARGET ${target} POST_BUILD
+    COMMAND ${AVR_OBJCOPY} -O ihex -R .eeprom -R .fuse -R .lock -R .signature ${elf} ${hex}
+    COMMAND ${CMAKE_COMMAND} -DELF=${elf} -DAVR_SIZE=${AVR_SIZE} -DAVR_NM=${AVR_NM}
+            -DFLASH_BUDGET=${QUAD_FLASH_BUDGET_BYTES} -DRAM_BUDGET=${QUAD_RAM_BUDGET_BYTES} -DSRAM_BYTES=${QUAD_SRAM_BYTES}
+            -DREPORT=${report}
+            -P ${PROJECT_SOURCE_DIR}/cmake/avr-size-check.cmake
+    BYPRODUCTS ${hex} ${CMAKE_CURRENT_BINARY_DIR}/${target}.map ${report}
+    COMMENT "${target}: hex image and size budget check"
+    VERBATIM)
+endfunction()
+quad_firmware_image(quadfc ${QUAD_LOOP_HZ})
+quad_firmware_image(quadfc-200hz 200)
+quad_firmware_image(quadfc-400hz 400)
 set(QUAD_ELF ${CMAKE_CURRENT_BINARY_DIR}/quadfc.elf)
 set(QUAD_HEX ${CMAKE_CURRENT_BINARY_DIR}/quadfc.hex)
-add_custom_command(TARGET quadfc POST_BUILD
-  COMMAND ${AVR_OBJCOPY} -O ihex -R .eeprom -R .fuse -R .lock -R .signature ${QUAD_ELF} ${QUAD_HEX}
-  COMMAND ${CMAKE_COMMAND} -DELF=${QUAD_ELF} -DAVR_SIZE=${AVR_SIZE} -DAVR_NM=${AVR_NM}
-          -DFLASH_BUDGET=${QUAD_FLASH_BUDGET_BYTES} -DRAM_BUDGET=${QUAD_RAM_BUDGET_BYTES} -DSRAM_BYTES=${QUAD_SRAM_BYTES}
-          -DREPORT=${CMAKE_CURRENT_BINARY_DIR}/size-report.txt
-          -P ${PROJECT_SOURCE_DIR}/cmake/avr-size-check.cmake
-  BYPRODUCTS ${QUAD_HEX} ${CMAKE_CURRENT_BINARY_DIR}/quadfc.map ${CMAKE_CURRENT_BINARY_DIR}/size-report.txt
-  COMMENT "quadfc: hex image and size budget check"
-  VERBATIM)
 
 # Flashing as a user does it with the Arduino bootloader (stk500v2 over USB serial):
 #   cmake --build --preset avr --target flash            (QUAD_FLASH_PORT defaults to /dev/ttyACM0)

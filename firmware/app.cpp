@@ -61,7 +61,7 @@ const sched::TaskSpec kTasks[] = {
     {flight::control_task, config::kLoopHz, 2500, kNameControl},
     {flight::gps_task, config::kLoopHz, 1500, kNameGps},
     // After the flight tasks, so the row holds this iteration's values; a slice of SPI per run.
-    {log_task::run, config::kLoopHz, 3000, kNameLog},  // 2,583 us worst in quad-sitl with a card
+    {log_task::run, config::kLogHz, 3000, kNameLog},  // 2,583 us worst in quad-sitl with a card
     {flight::nav_task, config::kNavHz, 3000, kNameNav},
     {flight::led_task, 10, 100, kNameLed},
     {flight::battery_task, config::kBatteryHz, 300, kNameBattery},  // 213 us worst in quad-sitl
@@ -75,6 +75,7 @@ const sched::TaskSpec kTasks[] = {
 sched::TaskStats g_task_stats[sizeof(kTasks) / sizeof(kTasks[0])];
 
 uint32_t g_now_ms = 0;
+uint16_t g_now_sub_ms_us = 0;  // the part of a millisecond g_now_ms has not counted yet
 sched::LoopHealth g_loop_health(config::kLoopHz);  // healthy after a clean second
 
 // reset= is what the reset record and MCUSR together say (flight::recall_reset()); mcusr= is the
@@ -118,6 +119,7 @@ void setup() {
     }
   }
   g_now_ms = 0;
+  g_now_sub_ms_us = 0;
   g_loop_health.reset();
   g_loop_stats.reset();
   hal::system::watchdog_enable(config::kWatchdog);
@@ -127,7 +129,13 @@ void setup() {
 void run_iteration() {
   uint16_t ticks_seen = hal::clock::wait_tick();
   uint32_t start = hal::clock::now_ticks();
-  g_now_ms += (uint32_t)ticks_seen * config::kLoopDt_ms;
+  // Whole milliseconds at any loop rate (2.5 ms a tick at 400 Hz): carry the microseconds.
+  uint32_t sub_us = g_now_sub_ms_us + (uint32_t)ticks_seen * config::kLoopPeriod_us;
+  while (sub_us >= 1000) {
+    sub_us -= 1000;
+    ++g_now_ms;
+  }
+  g_now_sub_ms_us = (uint16_t)sub_us;
   flight::begin_iteration(g_now_ms);
   g_scheduler.run_tick(hal::clock::now_ticks);
   uint32_t busy = (hal::clock::now_ticks() - start) * hal::clock::kCpuCyclesPerTick;

@@ -26,15 +26,22 @@
 namespace config {
 
 // ---- timing --------------------------------------------------------------------------------
-constexpr uint16_t kLoopHz = 100;  // the paper's main loop; it saw instability below 20 Hz
+// The loop rate: the one value every rate-dependent setting below derives from (the PID and
+// chirp dt, the IMU's output data rates, the compass decimation, the log decimation, the loop
+// health window). Set by the build (CMake cache QUAD_LOOP_HZ; the AVR build also makes
+// quadfc-200hz.elf and quadfc-400hz.elf); 100 Hz is the paper's (it saw instability below 20 Hz).
+#ifndef QUAD_LOOP_HZ
+#define QUAD_LOOP_HZ 100
+#endif
+constexpr uint16_t kLoopHz = QUAD_LOOP_HZ;
 constexpr float kLoopDt_s = 1.0f / kLoopHz;
-constexpr uint16_t kLoopDt_ms = 1000 / kLoopHz;
+constexpr uint32_t kLoopPeriod_us = 1000000UL / kLoopHz;
 constexpr uint32_t kCpuHz = hal::board::kCpuHz;  // cmake/QuadBoard.cmake
 constexpr uint32_t kLoopPeriodCycles = kCpuHz / kLoopHz;
 constexpr uint32_t kTimerTickHz = hal::clock::kTickHz;
 static_assert(kTimerTickHz / kLoopHz <= 0xFFFF, "loop period must fit Timer5's 16-bit compare (>= 31 Hz)");
 static_assert(kTimerTickHz % kLoopHz == 0, "loop period must be a whole number of 0.5 us ticks");
-static_assert(1000 % kLoopHz == 0, "the millisecond clock advances by whole ms per loop");
+static_assert(1000000UL % kLoopHz == 0, "the millisecond clock advances by whole microseconds per loop");
 constexpr uint16_t kLoopPeriodTicks = (uint16_t)(kTimerTickHz / kLoopHz);
 constexpr uint16_t kNavHz = 10;     // the navigator costs ~27k cycles: 10 Hz, not 100
 constexpr uint16_t kReportHz = 1;   // one console status line a second
@@ -44,7 +51,7 @@ constexpr uint16_t kReportHz = 1;   // one console status line a second
 // reset record (safety.h), so a hang costs about a quarter of a second of control.
 constexpr hal::system::WatchdogTimeout kWatchdog = hal::system::WatchdogTimeout::k120ms;
 constexpr uint16_t kWatchdogTimeout_ms = 120;
-static_assert(kWatchdogTimeout_ms >= 10 * (1000 / kLoopHz),
+static_assert(kWatchdogTimeout_ms * 1000UL >= 10 * kLoopPeriod_us,
               "the watchdog must ride out ten loop periods (a slow iteration is not a hang)");
 // Arming waits this long after reset: sensors settle and the ESCs see minimum pulses long enough
 // to arm themselves (SimonK wants ~2 s of low throttle).
@@ -145,7 +152,18 @@ static_assert(kTumbleTilt_rad > 45.0f * 3.14159265f / 180.0f,
               "full stick (45 deg) must not look like a tumble");
 
 // ---- IMU (GY-80 on I2C) -----------------------------------------------------------------------
-inline imu::Config imu_config() { return imu::Config(); }  // orientation: arrow forward, parts up
+// Orientation: arrow forward, parts up. The output data rates follow the loop, so every
+// iteration gets a new sample (the gyro's stale check counts fetches without one).
+constexpr uint8_t kMagMaxHz = 50;  // the compass's fetch rate (HMC5883L continuous mode: 75 Hz)
+static_assert(kLoopHz <= 400, "the IMU rates below go up to a 400 Hz loop");
+inline imu::Config imu_config() {
+  imu::Config c;
+  c.accel.rate = kLoopHz <= 100 ? imu::Adxl345::Rate::k100Hz
+                 : kLoopHz <= 200 ? imu::Adxl345::Rate::k200Hz : imu::Adxl345::Rate::k400Hz;
+  c.gyro.rate = kLoopHz <= 200 ? imu::L3g4200d::RateBandwidth::k200Hz_25Hz : imu::L3g4200d::RateBandwidth::k400Hz_25Hz;
+  c.mag_every = (uint8_t)(kLoopHz / kMagMaxHz > 0 ? kLoopHz / kMagMaxHz : 1);
+  return c;
+}
 
 // ---- safety ------------------------------------------------------------------------------------
 constexpr uint16_t kFailsafeHold_ms = 1000;
@@ -168,7 +186,7 @@ inline safety::Config safety_config() {
 }
 static_assert(kDescentCollective < airframe::kHoverCommand && kDescentCollective > kThrottleLowCollective,
               "the failsafe descent must sink, but with the motors turning");
-static_assert(kRestoreGrace_ms >= 2 * kRxFramePeriod_ms + 2 * (1000 / kLoopHz),
+static_assert(kRestoreGrace_ms * 1000UL >= 2000UL * kRxFramePeriod_ms + 2 * kLoopPeriod_us,
               "after a watchdog reset the receiver needs a frame or two to be heard again");
 static_assert(kRestoreGrace_ms <= kRxLinkTimeout_ms + 100,
               "a restored craft without a link must fall into the link failsafe about as soon as usual");
@@ -253,5 +271,9 @@ inline logger::LogConfig log_config() {
   return c;
 }
 constexpr uint16_t kLogStatusHz = 1;
+// Rows are written at this rate whatever the loop's (the sysid tools and the card's bandwidth are
+// sized for it); the log task runs at it, so at 200 or 400 Hz it takes every 2nd or 4th tick.
+constexpr uint16_t kLogHz = 100;
+static_assert(kLoopHz % kLogHz == 0, "the log rate must divide the loop rate");
 
 }  // namespace config

@@ -88,6 +88,7 @@ struct Flight {
   safety::Reason resume_failsafe = safety::Reason::kNone;
 
   uint32_t now_ms = 0;
+  uint16_t dt_ms = 0;  // since the previous iteration: whole ms, 2 or 3 at 400 Hz
   uint8_t led_phase = 0;
   safety::Limits limits = safety::make_limits(config::kThrottleLowCollective, config::kArmMaxTilt_rad,
                                               config::kTumbleTilt_rad, config::kBootSettle_ms);
@@ -204,7 +205,10 @@ void init() {
   refresh_record(g.record.collective);
 }
 
-void begin_iteration(uint32_t now_ms) { g.now_ms = now_ms; }
+void begin_iteration(uint32_t now_ms) {
+  g.dt_ms = (uint16_t)(now_ms - g.now_ms);
+  g.now_ms = now_ms;
+}
 void set_loop_healthy(bool healthy) { g.loop_healthy = healthy; }
 
 void sensors_task() {
@@ -247,7 +251,7 @@ void radio_task() {
 
 void control_task() {
   const bool was_armed = g.supervisor.armed();
-  g.supervisor.update(observed_conditions(), g.pilot.collective, config::kLoopDt_ms);
+  g.supervisor.update(observed_conditions(), g.pilot.collective, g.dt_ms);
   g.arm_request = false;
   const bool armed = g.supervisor.armed();
   if (armed && !was_armed) g.law.reset();  // bumpless start from the current state

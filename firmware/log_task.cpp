@@ -151,7 +151,7 @@ void run() {
     append_gps(t_us, tm);
   }
   if (g_status_countdown == 0) {
-    g_status_countdown = config::kLoopHz / config::kLogStatusHz;
+    g_status_countdown = config::kLogHz / config::kLogStatusHz;
     append_status(t_us);
   }
   --g_status_countdown;

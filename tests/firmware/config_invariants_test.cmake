@@ -55,6 +55,9 @@ set(_cases
   "kBatteryCriticalCell_V = 3.3f|kBatteryCriticalCell_V = 3.6f|warning must come before"
   "kWatchdogTimeout_ms = 120|kWatchdogTimeout_ms = 60|ten loop periods"
   "kLanded_ms = 5000|kLanded_ms = 500|throttle chop"
+  "define QUAD_LOOP_HZ 100|define QUAD_LOOP_HZ 300|whole number of 0.5 us ticks"
+  "define QUAD_LOOP_HZ 100|define QUAD_LOOP_HZ 50|log rate must divide"
+  "define QUAD_LOOP_HZ 100|define QUAD_LOOP_HZ 500|up to a 400 Hz loop"
 )
 set(_failed "")
 foreach(c ${_cases})
