@@ -20,7 +20,7 @@ const std::set<std::string>& quantities() {
       "state", "rx", "imu", "cal", "fw_roll", "fw_pitch", "fw_yaw", "fw_overruns", "fw_missed",
       "failsafes", "i2c_recoveries", "fw_loop_max", "console", "status_lines",
       // the harness's own measurements
-      "max_loop_cycles", "loop_overruns", "tick_jitter_cycles", "iterations", "resets",
+      "max_loop_cycles", "mean_loop_cycles", "p99_loop_cycles", "loop_overruns", "tick_jitter_cycles", "iterations", "resets",
       "stack_bytes", "twi_bytes", "spi_bytes"};
   return q;
 }

@@ -684,6 +684,8 @@ struct Simulation::Impl {
     if (q == "console") return str(console);
     if (q == "status_lines") return num(status.lines);
     if (q == "max_loop_cycles") return num((double)loop.max * (loop.n ? 1 : 0));
+    if (q == "mean_loop_cycles") return num(loop.n ? loop.sum / (double)loop.n : 0);
+    if (q == "p99_loop_cycles") return num((double)loop.percentile(0.99));
     if (q == "loop_overruns") return num((double)loop_overruns);
     if (q == "tick_jitter_cycles") return num(jitter.n ? (double)jitter.max : 0);
     if (q == "iterations") return num((double)loop.n);

@@ -70,6 +70,15 @@ foreach(_fat 16 32)
   set_tests_properties(sitl.sd_log_fat${_fat} PROPERTIES LABELS "sitl" TIMEOUT 300)
 endforeach()
 
+# The loop budget (issue 14): the whole-loop benchmark flight with the card, gated on the loop's
+# worst, 99th-percentile and mean iteration and the tick jitter (loop_budget.txt says which).
+add_test(NAME sitl.loop_budget
+  COMMAND ${CMAKE_COMMAND} -DSITL=$<TARGET_FILE:quad-sitl> -DLOG=$<TARGET_FILE:quad-log> -DELF=${QUAD_AVR_IMAGE}
+          -DSCENARIO=${CMAKE_CURRENT_SOURCE_DIR}/loop_budget.txt -DMKFS=${QUAD_MKFS_VFAT_SITL}
+          -DFSCK=${QUAD_FSCK_VFAT_SITL} -DFAT=16 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/loop_budget -DMIN_ROWS=3000
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/sd_flight_check.cmake)
+set_tests_properties(sitl.loop_budget PROPERTIES LABELS "sitl" TIMEOUT 600)
+
 # Outputs all-or-nothing, as every quad-* tool (issue 18).
 add_test(NAME sitl.partial_output
   COMMAND ${CMAKE_COMMAND} -DTOOL=$<TARGET_FILE:quad-sitl> -DELF=${QUAD_AVR_IMAGE}
