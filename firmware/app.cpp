@@ -9,6 +9,7 @@
 #include "hal/clock.h"
 #include "hal/esc_pwm.h"
 #include "hal/gpio.h"
+#include "hal/i2c.h"
 #include "hal/progmem.h"
 #include "hal/pulse_capture.h"
 #include "hal/system.h"
@@ -124,6 +125,7 @@ void setup() {
   g_loop_stats.reset();
   hal::system::watchdog_enable(config::kWatchdog);
   hal::clock::start_tick(config::kLoopPeriodTicks);
+  hal::i2c::start_before_tick(config::kSensorPrefetch_us);
 }
 
 void run_iteration() {

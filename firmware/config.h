@@ -43,6 +43,10 @@ static_assert(kTimerTickHz / kLoopHz <= 0xFFFF, "loop period must fit Timer5's 1
 static_assert(kTimerTickHz % kLoopHz == 0, "loop period must be a whole number of 0.5 us ticks");
 static_assert(1000000UL % kLoopHz == 0, "the millisecond clock advances by whole microseconds per loop");
 constexpr uint16_t kLoopPeriodTicks = (uint16_t)(kTimerTickHz / kLoopHz);
+// The IMU's queued reads (accelerometer, gyro, compass: ~30 bytes, 0.75 ms at 400 kHz) go on the
+// bus this long before each tick, run by the TWI interrupt, so the sensors task finds them done.
+constexpr uint16_t kSensorPrefetch_us = 1000;
+static_assert(kSensorPrefetch_us < kLoopPeriod_us / 2, "the prefetch must start after the iteration's own sensor reads");
 constexpr uint16_t kNavHz = 10;     // the navigator costs ~27k cycles: 10 Hz, not 100
 constexpr uint16_t kReportHz = 1;   // one console status line a second
 // The watchdog must outlast the slowest legitimate iteration but catch a hung loop quickly. It

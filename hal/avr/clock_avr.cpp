@@ -22,6 +22,13 @@ volatile uint16_t g_ticks_pending = 0;
 
 ISR(TIMER5_OVF_vect) { g_timer5_overflows = g_timer5_overflows + 1; }
 
+// Compare B runs a fixed lead before every tick (hal::i2c::start_before_tick): it puts the queued
+// sensor reads on the bus, so they are in when the iteration starts.
+ISR(TIMER5_COMPB_vect) {
+  OCR5B = (uint16_t)(OCR5B + g_tick_period);
+  hal::detail::i2c_start_queued_irqs_off();
+}
+
 ISR(TIMER5_COMPA_vect) {
   OCR5A = (uint16_t)(OCR5A + g_tick_period);
   uint16_t p = g_ticks_pending;
@@ -86,6 +93,23 @@ bool start_tick(uint16_t period_ticks) {
   }
   return true;
 }
+
+}  // namespace clock
+
+namespace detail {
+bool clock_set_pre_tick(uint16_t lead_ticks) {
+  ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
+    TIMSK5 &= (uint8_t)~(1 << OCIE5B);
+    if (lead_ticks == 0 || !(TIMSK5 & (1 << OCIE5A)) || lead_ticks >= g_tick_period) return false;
+    OCR5B = (uint16_t)(OCR5A - lead_ticks);
+    TIFR5 = (1 << OCF5B);
+    TIMSK5 |= (1 << OCIE5B);
+  }
+  return true;
+}
+}  // namespace detail
+
+namespace clock {
 
 uint16_t take_ticks() {
   uint16_t n;

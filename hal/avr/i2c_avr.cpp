@@ -1,8 +1,11 @@
+#include <avr/interrupt.h>
 #include <avr/io.h>
 
 #include "hal/clock.h"
 #include "hal/i2c.h"
+#include "hal_avr_internal.h"
 #include "i2c_backend.h"
+#include "twi_async.h"
 #include "twi_master.h"
 
 namespace hal {
@@ -29,12 +32,26 @@ struct AvrBusLines {
 AvrTwiRegs g_regs;
 i2c::Stats g_stats;
 uint8_t g_twbr = 12;
+twi::AsyncReader<AvrTwiRegs> g_reader(g_regs);
+
+struct AvrPort {
+  struct Guard {
+    uint8_t sreg = SREG;
+    Guard() { cli(); }
+    ~Guard() { SREG = sreg; }
+  };
+  static uint32_t now_ticks() { return detail::now_ticks_irqs_off(); }
+  static void service(twi::AsyncReader<AvrTwiRegs>&) {}  // ISR(TWI_vect) steps it
+};
 
 }  // namespace
 
 namespace detail {
+void i2c_start_queued_irqs_off() { g_reader.start(now_ticks_irqs_off()); }
+
 i2c::Status i2c_transfer(uint8_t address, const uint8_t* w, uint8_t wl, uint8_t* rd, uint8_t rl,
                          uint16_t timeout_us) {
+  twi::settle_jobs<AvrPort>(g_reader);
   twi::Master<AvrTwiRegs> m(g_regs);
   return count_status(g_stats, m.transfer(address, w, wl, rd, rl, timeout_us));
 }
@@ -42,6 +59,13 @@ i2c::Stats& i2c_stats() { return g_stats; }
 }  // namespace detail
 
 namespace i2c {
+
+bool queue_read(ReadJob& job, uint8_t address, uint8_t reg, uint8_t* data, uint8_t length, uint16_t timeout_us) {
+  return twi::queue_job<AvrPort>(g_reader, job, address, reg, data, length, timeout_us);
+}
+void start_queued() { twi::start_jobs<AvrPort>(g_reader); }
+Status finish(ReadJob& job) { return twi::finish_job<AvrPort>(g_reader, job, g_stats); }
+void start_before_tick(uint16_t lead_us) { detail::clock_set_pre_tick((uint16_t)(lead_us * clock::kTicksPerUs)); }
 
 void init(uint32_t clock_hz) {
   PORTD |= (1 << PD0) | (1 << PD1);  // internal pull-ups (the GY-80 board has its own too)
@@ -52,6 +76,7 @@ void init(uint32_t clock_hz) {
 }
 
 void recover_bus() {
+  twi::settle_jobs<AvrPort>(g_reader);
   TWCR = 0;  // hand the pins back to the port logic
   AvrBusLines lines;
   twi::recover_bus(lines);
@@ -64,3 +89,6 @@ void recover_bus() {
 
 }  // namespace i2c
 }  // namespace hal
+
+// One step of the queued reads per TWINT (twi_async.h).
+ISR(TWI_vect) { hal::g_reader.on_interrupt(); }

@@ -7,6 +7,7 @@
 #include "hal/i2c.h"
 #include "host_internal.h"
 #include "i2c_backend.h"
+#include "twi_async.h"
 #include "twi_master.h"
 
 namespace hal {
@@ -115,12 +116,26 @@ struct HostBusLines {
 };
 
 HostTwiRegs g_regs;
+twi::AsyncReader<HostTwiRegs> g_reader(g_regs);
+
+// The host's "interrupt": the emulated unit completes each step at once, so the state machine is
+// stepped while TWINT is set (a stuck bus never sets it: the caller's deadline then ends it).
+struct HostPort {
+  struct Guard {
+    Guard() {}  // user-provided: a scope guard, not an unused variable
+  };
+  static uint32_t now_ticks() { return clock::now_ticks(); }
+  static void service(twi::AsyncReader<HostTwiRegs>& reader) {
+    while (reader.running() && (g_regs.control() & twi::kTwint)) reader.on_interrupt();
+  }
+};
 
 }  // namespace
 
 namespace detail {
 i2c::Status i2c_transfer(uint8_t address, const uint8_t* w, uint8_t wl, uint8_t* r, uint8_t rl,
                          uint16_t timeout_us) {
+  twi::settle_jobs<HostPort>(g_reader);
   twi::Master<HostTwiRegs> m(g_regs);
   return count_status(g_bus.stats, m.transfer(address, w, wl, r, rl, timeout_us));
 }
@@ -144,11 +159,21 @@ void i2c_set_bus_stuck(bool stuck, bool permanent) {
 std::string i2c_recovery_trace() { return g_bus.recovery_trace; }
 uint32_t i2c_byte_ticks() { return byte_ticks(); }
 namespace detail {
-void reset_i2c() { g_bus = Bus(); }
+void reset_i2c() {
+  g_bus = Bus();
+  g_reader.reset();
+}
 }  // namespace detail
 }  // namespace fake
 
 namespace i2c {
+
+bool queue_read(ReadJob& job, uint8_t address, uint8_t reg, uint8_t* data, uint8_t length, uint16_t timeout_us) {
+  return twi::queue_job<HostPort>(g_reader, job, address, reg, data, length, timeout_us);
+}
+void start_queued() { twi::start_jobs<HostPort>(g_reader); }
+Status finish(ReadJob& job) { return twi::finish_job<HostPort>(g_reader, job, g_bus.stats); }
+void start_before_tick(uint16_t) {}  // no concurrency on the host: the reads run at finish()
 
 void init(uint32_t clock_hz) {
   g_bus.clock_hz = clock_hz ? clock_hz : 400000;
@@ -156,6 +181,7 @@ void init(uint32_t clock_hz) {
 }
 
 void recover_bus() {
+  twi::settle_jobs<HostPort>(g_reader);
   g_regs.control(0);
   g_bus.recovery_trace.clear();
   HostBusLines lines;

@@ -32,8 +32,13 @@ Error Adxl345::init(const Config& config) {
 
 Error Adxl345::fetch() {
   if (!initialized_) return Error::kNotInitialized;
-  uint8_t buf[7];
-  if (link_.read(kRegDataFormat, buf, sizeof buf) != hal::i2c::Status::kOk) return Error::kBus;
+  uint8_t buf[kFetchBytes];
+  return accept(link_.read(kFetchRegister, buf, sizeof buf), buf);
+}
+
+Error Adxl345::accept(hal::i2c::Status status, const uint8_t* buf) {
+  if (!initialized_) return Error::kNotInitialized;
+  if (status != hal::i2c::Status::kOk) return Error::kBus;
   if (buf[0] != data_format_) return link_.fail(Error::kConfigLost);
   store_le(buf + 1);
   return Error::kNone;

@@ -42,6 +42,11 @@ class Adxl345 : public TriaxialSensor {
   Error init(const Config& config);
   Error init();  // with the default Config
   Error fetch();
+  // fetch() in two halves, for a read queued on the bus (imu::Imu): the burst it reads, and what
+  // it does with the bytes once the transfer ended with `status` (counted on the link already).
+  static constexpr uint8_t kFetchRegister = kRegDataFormat;
+  static constexpr uint8_t kFetchBytes = 7;
+  Error accept(hal::i2c::Status status, const uint8_t* buf);
   // The last fetched sample in m/s^2, chip axes. No bus I/O.
   quad::Vec3f get_m_s2() const;
 

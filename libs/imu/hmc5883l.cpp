@@ -53,9 +53,14 @@ Error Hmc5883l::init(const Config& config) {
 
 Error Hmc5883l::fetch() {
   if (!initialized_) return Error::kNotInitialized;
-  uint8_t buf[7];
+  uint8_t buf[kFetchBytes];
+  return accept(link_.read(kFetchRegister, buf, sizeof buf), buf);
+}
+
+Error Hmc5883l::accept(hal::i2c::Status status, const uint8_t* buf) {
+  if (!initialized_) return Error::kNotInitialized;
   new_data_ = false;
-  if (link_.read(kRegMode, buf, sizeof buf) != hal::i2c::Status::kOk) return Error::kBus;
+  if (status != hal::i2c::Status::kOk) return Error::kBus;
   if ((buf[0] & 0x03) != kModeContinuous) return link_.fail(Error::kConfigLost);
   int16_t x = be16(buf + 1);
   int16_t z = be16(buf + 3);

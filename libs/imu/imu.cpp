@@ -42,6 +42,7 @@ InitReport Imu::init(const Config& config, uint32_t now_us) {
   if (!valid(config_.orientation)) config_.orientation = kGy80ArrowForwardComponentsUp;
   if (config_.mag_every == 0) config_.mag_every = 1;
   if (config_.failures_to_unhealthy == 0) config_.failures_to_unhealthy = 1;
+  discard_queued();  // the HAL must not keep pointers into a fetch that is being started over
   hal::i2c::init(config_.bus_clock_hz);
   hal::i2c::recover_bus();
 
@@ -73,20 +74,44 @@ InitReport Imu::init(const Config& config, uint32_t now_us) {
   return report;
 }
 
+hal::i2c::Status Imu::finish_queued(uint8_t s) {
+  queued_ &= (uint8_t)~(1u << s);
+  return link(s).finish(jobs_[s]);
+}
+
+void Imu::discard_queued() {
+  for (uint8_t s = 0; s < kQueuedSensors; ++s) {
+    if (queued_ & (1u << s)) Link::discard(jobs_[s]);
+  }
+  queued_ = 0;
+}
+
+void Imu::queue_next() {
+  const bool mag_turn = turn_ == 0;  // turn_ already counts the next fetch
+  for (uint8_t s = 0; s < kQueuedSensors; ++s) {
+    const uint8_t bit = (uint8_t)(1u << s);
+    if (!(config_.enabled & bit) || !(healthy_ & bit) || (s == kMag && !mag_turn)) continue;
+    const uint8_t reg = s == kAccel ? Adxl345::kFetchRegister
+                        : s == kGyro ? L3g4200d::kFetchRegister : Hmc5883l::kFetchRegister;
+    if (link(s).queue(jobs_[s], reg, bursts_[s], kBurstBytes)) queued_ |= bit;
+  }
+}
+
 Error Imu::fetch_sensor(uint8_t s, uint32_t now_us, bool& produced) {
   produced = false;
   Error e;
+  const bool queued = queued_ & (1u << s);
   switch (s) {
     case kAccel:
-      e = accel_.fetch();
+      e = queued ? accel_.accept(finish_queued(s), bursts_[s]) : accel_.fetch();
       produced = e == Error::kNone;
       return e;
     case kGyro:
-      e = gyro_.fetch();
+      e = queued ? gyro_.accept(finish_queued(s), bursts_[s]) : gyro_.fetch();
       produced = e == Error::kNone && gyro_.new_data();
       return e;
     case kMag:
-      e = mag_.fetch();
+      e = queued ? mag_.accept(finish_queued(s), bursts_[s]) : mag_.fetch();
       produced = e == Error::kNone && mag_.new_data();
       return e;
     default: {
@@ -178,6 +203,8 @@ void Imu::fetch(uint32_t now_us) {
     }
   }
 
+  // Queued reads this fetch did not take (a bus fault before them, a sensor gone unhealthy).
+  discard_queued();
   if (!bus_faulted_) reprobe(now_us);
 
   if (recovery_wanted_ &&
@@ -189,6 +216,7 @@ void Imu::fetch(uint32_t now_us) {
     last_recovery_us_ = now_us;
     saturating_increment(recoveries_);
   }
+  queue_next();
 }
 
 void Imu::get(quad::ImuSample& out) const {

@@ -4,7 +4,10 @@
 // bmp085.h), with the board orientation in one place (orientation.h).
 //
 // Zephyr-style split: fetch() does the bus I/O of one loop iteration; get() converts what was
-// fetched to SI units in the body frame and touches no bus.
+// fetched to SI units in the body frame and touches no bus. The accelerometer, gyro and compass
+// bursts of the next fetch are queued at the end of each one (hal::i2c::queue_read), so the TWI
+// interrupt can read them while the CPU does something else; fetch() then finishes them (or, if
+// nothing started them, runs them) and judges the bytes exactly as a polled read.
 //
 // Failures: every transfer has a deadline sized to its bytes (sensor_bus.h). A failed fetch keeps
 // the previous value (the fresh() bit stays clear); `failures_to_unhealthy` consecutive failures
@@ -88,6 +91,9 @@ class Imu {
   Link& link(uint8_t s);
   Error init_sensor(uint8_t s);
   Error fetch_sensor(uint8_t s, uint32_t now_us, bool& produced);
+  hal::i2c::Status finish_queued(uint8_t s);
+  void discard_queued();
+  void queue_next();
   void record_ok(uint8_t s);
   void record_failure(uint8_t s, Error e, uint32_t now_us);
   void reprobe(uint32_t now_us);
@@ -110,6 +116,16 @@ class Imu {
   bool bus_faulted_ = false;      // a timeout in this fetch: no more transfers
   bool recovery_wanted_ = false;
   bool recovered_once_ = false;
+  // The next fetch's accelerometer, gyro and compass bursts, queued at the end of this one so
+  // the TWI interrupt can read them before it (hal::i2c::start_before_tick).
+  static constexpr uint8_t kQueuedSensors = 3;  // kAccel, kGyro, kMag
+  static constexpr uint8_t kBurstBytes = 7;
+  static_assert(Adxl345::kFetchBytes == kBurstBytes && L3g4200d::kFetchBytes == kBurstBytes &&
+                    Hmc5883l::kFetchBytes == kBurstBytes,
+                "one burst buffer size for the three queued reads");
+  hal::i2c::ReadJob jobs_[kQueuedSensors] = {};
+  uint8_t bursts_[kQueuedSensors][kBurstBytes] = {};
+  uint8_t queued_ = 0;  // SensorBit
 };
 
 }  // namespace imu

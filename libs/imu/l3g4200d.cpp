@@ -40,9 +40,13 @@ Error L3g4200d::init(const Config& config) {
 
 Error L3g4200d::fetch() {
   if (!initialized_) return Error::kNotInitialized;
-  uint8_t buf[7];
-  if (link_.read((uint8_t)(kRegStatus | kAutoIncrement), buf, sizeof buf) !=
-      hal::i2c::Status::kOk) {
+  uint8_t buf[kFetchBytes];
+  return accept(link_.read(kFetchRegister, buf, sizeof buf), buf);
+}
+
+Error L3g4200d::accept(hal::i2c::Status status, const uint8_t* buf) {
+  if (!initialized_) return Error::kNotInitialized;
+  if (status != hal::i2c::Status::kOk) {
     new_data_ = false;
     return Error::kBus;
   }

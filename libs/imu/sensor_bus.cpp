@@ -71,6 +71,10 @@ hal::i2c::Status Link::read(uint8_t reg, uint8_t* data, uint8_t length) {
                                           timeout_us((uint8_t)(length + 3))));
 }
 
+bool Link::queue(hal::i2c::ReadJob& job, uint8_t reg, uint8_t* data, uint8_t length) {
+  return hal::i2c::queue_read(job, address_, reg, data, length, timeout_us((uint8_t)(length + 3)));
+}
+
 hal::i2c::Status Link::write(uint8_t reg, uint8_t value) {
   return account(hal::i2c::write_register(address_, reg, value, timeout_us(3)));
 }

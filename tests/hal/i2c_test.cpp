@@ -189,3 +189,97 @@ TEST(I2cStatusName, EveryStatusHasAName) {
 }
 
 }  // namespace
+
+// ---- queued reads (twi_async.h: the TWI interrupt's state machine) ---------------------------
+
+namespace {
+using hal::i2c::ReadJob;
+
+TEST_F(I2cTest, QueuedReadsChainWithRepeatedStartsAndEndWithOneStop) {
+  RegisterDevice second;
+  for (int i = 0; i < 256; ++i) second.regs[i] = (uint8_t)(255 - i);
+  hal::fake::i2c_attach(0x69, &second);
+  ReadJob a = {}, b = {};
+  uint8_t abuf[7] = {}, bbuf[3] = {};
+  ASSERT_TRUE(hal::i2c::queue_read(a, 0x53, 0x31, abuf, 7));
+  ASSERT_TRUE(hal::i2c::queue_read(b, 0x69, 0x28, bbuf, 3));
+  EXPECT_EQ(dev_.starts, 0);  // nothing on the bus before start_queued() or finish()
+  hal::i2c::start_queued();
+  EXPECT_EQ(hal::i2c::finish(a), Status::kOk);
+  EXPECT_EQ(hal::i2c::finish(b), Status::kOk);
+  for (int i = 0; i < 7; ++i) EXPECT_EQ(abuf[i], (0x31 + i) ^ 0x5A);
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(bbuf[i], 255 - (0x28 + i));
+  EXPECT_EQ(dev_.stops + second.stops, 1);  // one STOP for the whole queue
+  EXPECT_EQ(hal::i2c::stats().transfers, 2);
+}
+
+TEST_F(I2cTest, AQueuedReadTakesTheTimeOfItsBytes) {
+  ReadJob a = {};
+  uint8_t buf[6];
+  ASSERT_TRUE(hal::i2c::queue_read(a, 0x53, 0x32, buf, 6));
+  const uint32_t t0 = hal::clock::now_us();
+  ASSERT_EQ(hal::i2c::finish(a), Status::kOk);  // started here: nothing else started it
+  const uint32_t us = hal::clock::now_us() - t0;
+  EXPECT_GE(us, 200u);  // 9 bytes of 22.5 us and the STARTs, as the polled read
+  EXPECT_LE(us, 260u);
+}
+
+TEST_F(I2cTest, AQueuedReadOfAMissingDeviceIsANackAndTheNextStillRuns) {
+  ReadJob a = {}, b = {};
+  uint8_t abuf[2], bbuf[2];
+  ASSERT_TRUE(hal::i2c::queue_read(a, 0x1E, 0x03, abuf, 2));  // nobody at 0x1E
+  ASSERT_TRUE(hal::i2c::queue_read(b, 0x53, 0x00, bbuf, 2));
+  EXPECT_EQ(hal::i2c::finish(a), Status::kAddressNack);
+  EXPECT_EQ(hal::i2c::finish(b), Status::kOk);
+  EXPECT_EQ(bbuf[1], 0x01 ^ 0x5A);
+  EXPECT_EQ(hal::i2c::stats().address_nacks, 1);
+  EXPECT_EQ(hal::i2c::stats().transfers, 2);
+}
+
+TEST_F(I2cTest, AStuckBusEndsTheQueueAtTheFirstDeadlineAndTheRestIsNotSent) {
+  hal::fake::i2c_set_bus_stuck(true);
+  ReadJob a = {}, b = {};
+  uint8_t abuf[6], bbuf[6];
+  ASSERT_TRUE(hal::i2c::queue_read(a, 0x53, 0x32, abuf, 6, 400));
+  ASSERT_TRUE(hal::i2c::queue_read(b, 0x53, 0x32, bbuf, 6, 400));
+  const uint32_t t0 = hal::clock::now_us();
+  EXPECT_EQ(hal::i2c::finish(a), Status::kTimeout);
+  const uint32_t waited = hal::clock::now_us() - t0;
+  EXPECT_GE(waited, 400u);
+  EXPECT_LE(waited, 420u);
+  EXPECT_EQ(hal::i2c::finish(b), Status::kTimeout);  // unsent: returns at once, counts nothing
+  EXPECT_EQ(hal::clock::now_us() - t0, waited);
+  EXPECT_EQ(hal::i2c::stats().timeouts, 1);
+  EXPECT_EQ(hal::i2c::stats().transfers, 1);
+  // The unit was reset: after the bus comes free, reads work again.
+  hal::fake::i2c_set_bus_stuck(false);
+  EXPECT_EQ(hal::i2c::read_registers(0x53, 0x00, abuf, 1), Status::kOk);
+}
+
+TEST_F(I2cTest, ABlockingCallWaitsForTheQueueFirst) {
+  ReadJob a = {};
+  uint8_t abuf[7], buf[1];
+  ASSERT_TRUE(hal::i2c::queue_read(a, 0x53, 0x31, abuf, 7));
+  EXPECT_EQ(hal::i2c::write_register(0x53, 0x2D, 0x08), Status::kOk);
+  EXPECT_EQ(hal::i2c::finish(a), Status::kOk);  // read before the write went out
+  EXPECT_EQ(abuf[0], 0x31 ^ 0x5A);
+  EXPECT_EQ(dev_.regs[0x2D], 0x08);
+  EXPECT_EQ(hal::i2c::read_registers(0x53, 0x2D, buf, 1), Status::kOk);
+  EXPECT_EQ(buf[0], 0x08);
+}
+
+TEST_F(I2cTest, TheQueueRefusesBadArgumentsAndAFifthJob) {
+  ReadJob jobs[hal::i2c::kReadQueueSlots + 1] = {};
+  uint8_t buf[1];
+  EXPECT_FALSE(hal::i2c::queue_read(jobs[0], 0x80, 0x00, buf, 1));     // address above 0x7F
+  EXPECT_FALSE(hal::i2c::queue_read(jobs[0], 0x53, 0x00, buf, 0));     // nothing to read
+  EXPECT_FALSE(hal::i2c::queue_read(jobs[0], 0x53, 0x00, nullptr, 1));
+  EXPECT_EQ(hal::i2c::finish(jobs[0]), Status::kBadArgument);  // never queued
+  for (uint8_t i = 0; i < hal::i2c::kReadQueueSlots; ++i) {
+    EXPECT_TRUE(hal::i2c::queue_read(jobs[i], 0x53, i, buf, 1));
+  }
+  EXPECT_FALSE(hal::i2c::queue_read(jobs[hal::i2c::kReadQueueSlots], 0x53, 0, buf, 1));
+  EXPECT_FALSE(hal::i2c::queue_read(jobs[0], 0x53, 0, buf, 1));  // already queued
+  for (uint8_t i = 0; i < hal::i2c::kReadQueueSlots; ++i) EXPECT_EQ(hal::i2c::finish(jobs[i]), Status::kOk);
+}
+}  // namespace

@@ -137,6 +137,42 @@ TEST_F(ImuTest, ScheduleAndBusTimePerFetch) {
   EXPECT_EQ(board.baro.early_result_reads(), 0u);
 }
 
+TEST_F(ImuTest, ReadsStartedBeforeTheTickLeaveTheFetchOnlyTheBarometer) {
+  // On the AVR the queued bursts go on the bus 1 ms before the tick (hal::i2c::start_before_tick)
+  // and run in the TWI interrupt; here start_queued() runs them at that moment.
+  ASSERT_TRUE(init().all_ok());
+  ticks(4);  // the compass's first measurement is in
+  uint64_t with_prefetch = 0, without = 0;
+  int fresh_ok = 0;
+  const int n = 100;
+  for (int i = 0; i < n; ++i) {
+    advance_us(next_tick_us_ - testbus::now_us() - 1000);
+    hal::i2c::start_queued();
+    with_prefetch = std::max(with_prefetch, tick());
+    const uint8_t f = imu_.fresh();
+    fresh_ok += (f & quad::kSensorAccel) && (f & quad::kSensorGyro);
+    EXPECT_EQ(imu_.healthy(), kAll);
+  }
+  for (int i = 0; i < n; ++i) without = std::max(without, tick());
+  std::printf("IMU fetch with the bursts read before the tick: max %llu us (polled: %llu us)\n",
+              (unsigned long long)with_prefetch, (unsigned long long)without);
+  EXPECT_EQ(fresh_ok, n);
+  // Without a compass burst or a barometer conversion, the polled fetch moves 20-30 bytes
+  // (450-700 us); with the bursts done only the barometer's few bytes are left.
+  EXPECT_LT(with_prefetch, 250u);
+  EXPECT_GT(without, 450u);
+  EXPECT_EQ(imu_.health(imu::kGyro).failures, 0);
+  // The prefetched samples are what the chips hold: the same checks as a polled read.
+  board.gyro.set_rate_rad_s(0.1, 0.2, 0.3);
+  advance_us(next_tick_us_ - testbus::now_us() - 1000);
+  hal::i2c::start_queued();  // this burst may predate the new rate; the next one has it
+  tick();
+  tick();
+  quad::ImuSample s;
+  imu_.get(s);
+  EXPECT_NEAR(s.gyro_rad_s.x, 0.1, 0.001);
+}
+
 TEST_F(ImuTest, WithoutACompassTheBarometerRunsEveryLoop) {
   imu::Config c;
   c.enabled = quad::kSensorAccel | quad::kSensorGyro | quad::kSensorBaro;

@@ -65,6 +65,7 @@ const char* vector_name(int v) {
     case 37: return "USART1_UDRE";
     case 39: return "TWI";
     case 47: return "TIMER5_COMPA";
+    case 48: return "TIMER5_COMPB";
     case 50: return "TIMER5_OVF";
     case 51: return "USART2_RX";
     case 52: return "USART2_UDRE";
