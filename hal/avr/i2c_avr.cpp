@@ -33,13 +33,12 @@ AvrTwiRegs g_regs;
 i2c::Stats g_stats;
 uint8_t g_twbr = 12;
 twi::AsyncReader<AvrTwiRegs> g_reader(g_regs);
+// A polled transfer or a recovery owns the unit: the pre-tick compare must not start the queue
+// under it (it waits for the queue first, so only jobs queued later could be pending).
+volatile bool g_polling = false;
 
 struct AvrPort {
-  struct Guard {
-    uint8_t sreg = SREG;
-    Guard() { cli(); }
-    ~Guard() { SREG = sreg; }
-  };
+  using Guard = hal::detail::IrqGuard;
   static uint32_t now_ticks() { return detail::now_ticks_irqs_off(); }
   static void service(twi::AsyncReader<AvrTwiRegs>&) {}  // ISR(TWI_vect) steps it
 };
@@ -47,13 +46,18 @@ struct AvrPort {
 }  // namespace
 
 namespace detail {
-void i2c_start_queued_irqs_off() { g_reader.start(now_ticks_irqs_off()); }
+void i2c_start_queued_irqs_off() {
+  if (!g_polling) g_reader.start(now_ticks_irqs_off());
+}
 
 i2c::Status i2c_transfer(uint8_t address, const uint8_t* w, uint8_t wl, uint8_t* rd, uint8_t rl,
                          uint16_t timeout_us) {
   twi::settle_jobs<AvrPort>(g_reader);
+  g_polling = true;
   twi::Master<AvrTwiRegs> m(g_regs);
-  return count_status(g_stats, m.transfer(address, w, wl, rd, rl, timeout_us));
+  const i2c::Status s = m.transfer(address, w, wl, rd, rl, timeout_us);
+  g_polling = false;
+  return count_status(g_stats, s);
 }
 i2c::Stats& i2c_stats() { return g_stats; }
 }  // namespace detail
@@ -77,6 +81,7 @@ void init(uint32_t clock_hz) {
 
 void recover_bus() {
   twi::settle_jobs<AvrPort>(g_reader);
+  g_polling = true;
   TWCR = 0;  // hand the pins back to the port logic
   AvrBusLines lines;
   twi::recover_bus(lines);
@@ -84,6 +89,7 @@ void recover_bus() {
   DDRD &= (uint8_t) ~((1 << PD0) | (1 << PD1));
   TWBR = g_twbr;
   TWCR = (1 << TWEN);
+  g_polling = false;
   ++g_stats.recoveries;
 }
 

@@ -11,11 +11,7 @@ hal::detail::EdgeRing g_edges;
 hal::detail::PulseDecoder g_decoder;  // the reader's: pulse_capture::read() feeds it
 
 struct IrqLock {
-  struct Guard {
-    uint8_t sreg = SREG;
-    Guard() { cli(); }
-    ~Guard() { SREG = sreg; }
-  };
+  using Guard = hal::detail::IrqGuard;
   static uint32_t overflows() { return hal::detail::g_timer5_overflows; }
   static uint8_t levels() { return (uint8_t)(PINK & 0x3F); }
 };
