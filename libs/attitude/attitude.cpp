@@ -189,9 +189,10 @@ void ComplementaryFilter::reset(const quad::Vec3f& accel, float yaw_rad) {
   }
   yaw_ = wrap_pi(yaw_rad);
   trig_valid_ = false;
+  tilt_dt_s_ = 0.0f;
 }
 
-void ComplementaryFilter::update(const quad::Vec3f& w, const quad::Vec3f& f, float dt) {
+void ComplementaryFilter::update(const quad::Vec3f& w, const quad::Vec3f& f, float dt, bool correct_tilt) {
   if (gate_hi2_ == 0.0f) configure(config_);
   if (!(dt > 0.0f) || !finite(dt) || !finite(w)) return;
 
@@ -214,18 +215,25 @@ void ComplementaryFilter::update(const quad::Vec3f& w, const quad::Vec3f& f, flo
   float pitch_pred = pitch_ + pitch_rate * dt;
   yaw_ = wrap_pi(yaw_ + yaw_rate * dt);
 
-  float f2 = f.x * f.x + f.y * f.y + f.z * f.z;
-  accel_used_ = finite(f2) && f2 >= gate_lo2_ && f2 <= gate_hi2_;
+  tilt_dt_s_ += dt;
+  accel_used_ = false;
+  if (correct_tilt) {
+    float f2 = f.x * f.x + f.y * f.y + f.z * f.z;
+    accel_used_ = finite(f2) && f2 >= gate_lo2_ && f2 <= gate_hi2_;
+  }
   if (accel_used_) {
-    if (dt != a_dt_s_) {  // the loop's dt rarely changes: one division per change, not per step
-      a_ = config_.tau_s / (config_.tau_s + dt);
-      a_dt_s_ = dt;
+    const float span = tilt_dt_s_;
+    if (span != a_dt_s_) {  // the loop's dt rarely changes: one division per change, not per step
+      a_ = config_.tau_s / (config_.tau_s + span);
+      a_dt_s_ = span;
     }
     Tilt t = tilt_from_accel(f);
     float k = 1.0f - a_;
     roll_pred += k * wrap_pi(t.roll_rad - roll_pred);
     pitch_pred += k * (t.pitch_rad - pitch_pred);
   }
+  // A gated-out step is no correction to catch up on: only skipped ones carry their time over.
+  if (correct_tilt) tilt_dt_s_ = 0.0f;
   roll_ = wrap_pi(roll_pred);
   pitch_ = pitch_pred > kHalfPi ? kHalfPi : (pitch_pred < -kHalfPi ? -kHalfPi : pitch_pred);
   trig_valid_ = false;
@@ -277,6 +285,7 @@ void Estimator::reset(const quad::ImuSample& s) {
     filter_.reset(s.accel_m_s2, heading(s.mag_gauss));
   }
   compass_dt_s_ = 0.0f;
+  tilt_skipped_ = false;
   state_.roll_rad = filter_.roll_rad();
   state_.pitch_rad = filter_.pitch_rad();
   state_.yaw_rad = filter_.yaw_rad();
@@ -289,9 +298,12 @@ void Estimator::update(const quad::ImuSample& s, uint8_t fresh, float dt_s) {
   }
   // An unhealthy accelerometer is given as zero: the gate then leaves it out.
   quad::Vec3f f = (s.healthy & quad::kSensorAccel) ? s.accel_m_s2 : quad::Vec3f{0.0f, 0.0f, 0.0f};
-  filter_.update(w, f, dt_s);
+  const bool compass_now = config_.use_compass && (s.healthy & quad::kSensorMag) && (fresh & quad::kSensorMag);
+  const bool skip_tilt = config_.tilt_skips_compass_steps && compass_now && !tilt_skipped_;
+  tilt_skipped_ = skip_tilt;
+  filter_.update(w, f, dt_s, !skip_tilt);
   compass_dt_s_ += dt_s;
-  if (config_.use_compass && (s.healthy & quad::kSensorMag) && (fresh & quad::kSensorMag)) {
+  if (compass_now) {
     filter_.correct_heading(heading(s.mag_gauss), compass_dt_s_);
     compass_dt_s_ = 0.0f;
   }

@@ -111,8 +111,11 @@ class ComplementaryFilter {
 
   // Starts from the accelerometer's tilt (and a heading, if known).
   void reset(const quad::Vec3f& accel_m_s2, float yaw_rad = 0.0f);
-  // One step. gyro: body rates with the bias already removed.
-  void update(const quad::Vec3f& gyro_rad_s, const quad::Vec3f& accel_m_s2, float dt_s);
+  // One step. gyro: body rates with the bias already removed. correct_tilt = false integrates
+  // the gyro only; the next correcting step then weighs the accelerometer over the time since
+  // the last correction, a = tau / (tau + that time), so the filter's time constant stays tau.
+  void update(const quad::Vec3f& gyro_rad_s, const quad::Vec3f& accel_m_s2, float dt_s,
+              bool correct_tilt = true);
   // Pulls yaw towards a compass heading measured now, with weight dt / (heading_tau + dt).
   void correct_heading(float heading_rad, float dt_s);
 
@@ -138,6 +141,7 @@ class ComplementaryFilter {
   mutable float sr_ = 0.0f, cr_ = 1.0f, sp_ = 0.0f, cp_ = 1.0f;
   mutable bool trig_valid_ = true;
   float a_ = 0.0f, a_dt_s_ = -1.0f;            // a for the dt it was computed for
+  float tilt_dt_s_ = 0.0f;                     // gyro-only time since the last tilt correction
   float w_heading_ = 0.0f, w_dt_s_ = -1.0f;
   float gate_lo2_ = 0.0f, gate_hi2_ = 0.0f;    // (1 -+ gate)^2 g^2
   bool accel_used_ = false;
@@ -190,6 +194,11 @@ class Estimator {
     ComplementaryConfig filter;
     HeadingConfig heading;
     bool use_compass = true;
+    // A step whose new compass reading corrects yaw leaves the accelerometer's tilt correction
+    // to the next step (never two in a row): the tilt's two atan2f and the heading's never load
+    // one loop iteration (~7,000 cycles off the compass iterations on the ATmega2560, which are
+    // the longest). The filter's time constant is unchanged (ComplementaryFilter::update).
+    bool tilt_skips_compass_steps = true;
   };
 
   void configure(const Config& config);
@@ -215,6 +224,7 @@ class Estimator {
   quad::Vec3f bias_ = {0.0f, 0.0f, 0.0f};
   quad::AttitudeState state_ = {};
   float compass_dt_s_ = 0.0f;  // time since the compass last corrected yaw
+  bool tilt_skipped_ = false;  // the last step left its tilt correction to this one
 };
 
 }  // namespace attitude

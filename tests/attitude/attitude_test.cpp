@@ -331,6 +331,59 @@ TEST(Estimator, CalibratedBiasTiltAndHeadingComeTogether) {
   EXPECT_NEAR(est.state().altitude_m, 5.0, 0.2);
 }
 
+// The tilt correction left to the step after a compass step keeps the time constant: each
+// correction weighs the time since the last one, a = tau / (tau + span), so the error after a
+// skipped pair shrinks by 1 / (1 + 2 dt / tau) instead of 1 / (1 + dt / tau)^2. Against the
+// filter that corrects every step, the skipping one lags by at most the one correction still
+// pending after a compass step (dt / tau = 1 % of the error) plus that second-order term.
+TEST(Estimator, TiltCorrectionAfterCompassStepsKeepsTheTimeConstant) {
+  const double roll = 10 * kDeg;
+  quad::ImuSample level = {};
+  level.accel_m_s2 = still_accel(0, 0);
+  level.mag_gauss = f3(ned_to_body(0, 0, 0, {0.2, 0.0, 0.45}));
+  level.healthy = quad::kSensorAccel | quad::kSensorGyro | quad::kSensorMag;
+  quad::ImuSample tilted = level;
+  tilted.accel_m_s2 = still_accel(roll, 0);
+  double err[2] = {};
+  for (int skipping = 0; skipping < 2; ++skipping) {
+    attitude::Estimator::Config c;
+    c.tilt_skips_compass_steps = skipping == 1;
+    attitude::Estimator est;
+    est.configure(c);
+    est.reset(level);
+    // From level to a still 10 deg roll, 1 s at 100 Hz, the compass on the odd steps.
+    for (int n = 0; n < 100; ++n) est.update(tilted, (n % 2) ? quad::kSensorMag : 0, 0.01f);
+    err[skipping] = roll - est.state().roll_rad;
+  }
+  // Closed forms: every step 1 / 1.01^100; skipping: step 0 corrects over 10 ms, steps 2..98
+  // over 20 ms each, step 99 (compass) is pending.
+  EXPECT_NEAR(err[0], roll * std::pow(1.0 / 1.01, 100), 1e-5 * roll);
+  EXPECT_NEAR(err[1], roll / 1.01 * std::pow(1.0 / 1.02, 49), 1e-5 * roll);
+  EXPECT_GT(err[1], err[0]);
+  EXPECT_LT(err[1] / err[0], 1.0 + 0.01 + 0.006);
+}
+
+TEST(Estimator, TiltCorrectionIsNeverSkippedTwiceInARow) {
+  // A compass reading every step: the tilt correction alternates, and still converges.
+  quad::ImuSample s = {};
+  s.accel_m_s2 = still_accel(-15 * kDeg, 5 * kDeg);
+  s.mag_gauss = f3(ned_to_body(-15 * kDeg, 5 * kDeg, 0, {0.2, 0.0, 0.45}));
+  s.healthy = quad::kSensorAccel | quad::kSensorGyro | quad::kSensorMag;
+  quad::ImuSample level = s;
+  level.accel_m_s2 = still_accel(0, 0);
+  attitude::Estimator est;
+  est.configure(attitude::Estimator::Config());
+  est.reset(level);
+  int corrections = 0;
+  for (int n = 0; n < 1000; ++n) {
+    est.update(s, quad::kSensorMag, 0.01f);
+    corrections += est.filter().accel_used();
+  }
+  EXPECT_EQ(corrections, 500);
+  EXPECT_NEAR(est.state().roll_rad, -15 * kDeg, 1e-3);
+  EXPECT_NEAR(est.state().pitch_rad, 5 * kDeg, 1e-3);
+}
+
 TEST(Estimator, UnhealthySensorsAreLeftOut) {
   quad::ImuSample s = {};
   s.accel_m_s2 = still_accel(0.3, 0);
