@@ -57,7 +57,7 @@ const char kNameReportSafety[] PROGMEM = "report-safety";
 const char kNameReportLoop[] PROGMEM = "report-loop";
 const char kNameReportLog[] PROGMEM = "report-log";
 const sched::TaskSpec kTasks[] = {
-    {flight::sensors_task, config::kLoopHz, 3500, kNameSensors},  // 2,834 us worst: bursts read before the tick
+    {flight::sensors_task, config::kLoopHz, 3500, kNameSensors},  // 2,659 us worst: bursts read before the tick
     {flight::radio_task, config::kLoopHz, 700, kNameRadio},  // 479 us worst: edges decoded here
     {flight::control_task, config::kLoopHz, 2500, kNameControl},
     {flight::gps_task, config::kLoopHz, 1500, kNameGps},
