@@ -2,8 +2,10 @@
 // in the order the header gives, with the configuration from config.h.
 #include "flight.h"
 
+#include <math.h>
 #include <string.h>
 
+#include "altitude.h"
 #include "attitude.h"
 #include "battery.h"
 #include "chirp.h"
@@ -22,6 +24,7 @@
 #include "imu.h"
 #include "mixer.h"
 #include "nav.h"
+#include "programme.h"
 #include "receiver.h"
 #include "safety.h"
 #include "stick_mapping.h"
@@ -31,6 +34,13 @@ static_assert(sizeof(safety::ResetRecord) <= hal::system::kRetainedBytes,
 
 namespace flight {
 namespace {
+
+// One call site for each excitation's settings: on the AVR the constants a struct is built from
+// are a block of SRAM (.rodata lives there), one per inlined copy.
+__attribute__((noinline)) chirp::SweepConfig sweep_settings(chirp::Axis axis) { return config::sweep_config(axis); }
+__attribute__((noinline)) chirp::DoubletConfig doublet_settings(chirp::Axis axis) {
+  return config::doublet_config(axis);
+}
 
 // Every object of the flight pipeline, owned in one place: on the host a reset is one assignment.
 struct Flight {
@@ -48,10 +58,17 @@ struct Flight {
   quad::Setpoints flown_sp = {};
   quad::VirtualCommands flown_u = {};
 
+  // ---- height (libs/altitude, docs/altitude.md) ----
+  altitude::VerticalEstimator vertical{config::vertical_config()};
+  altitude::AltitudeHold alt_hold{config::hold_config()};
+  altitude::HoverLearner hover{config::hover_config()};
+  altitude::LandDetector land{config::land_config()};
+
   // ---- pilot ----
   receiver::Receiver receiver{config::receiver_config()};
   receiver::KillSwitch kill{receiver::Switch(config::kSwitchLow_us, config::kSwitchHigh_us, config::kKillDebounceFrames)};
   receiver::Switch script_switch{config::kSwitchLow_us, config::kSwitchHigh_us, config::kScriptDebounceFrames};
+  receiver::Switch alt_switch{config::kSwitchLow_us, config::kSwitchHigh_us, config::kAltHoldDebounceFrames};
   receiver::KillSwitchOutput ch6 = {false, false, false};
   stick_mapping::StickMapping sticks;
   quad::Setpoints pilot = {0, 0, 0, 0};
@@ -65,8 +82,12 @@ struct Flight {
   safety::Supervisor supervisor{config::safety_config()};
   control::ActiveLaw law;
   mixer::Mixer mixer;
-  chirp::Sweep sweep{config::sweep_config()};
-  chirp::Doublet doublet{config::doublet_config()};
+  // One sweep and one doublet, reconfigured for each programme item's axis.
+  chirp::Sweep sweep{sweep_settings(chirp::Axis::kRoll)};
+  chirp::Doublet doublet{doublet_settings(chirp::Axis::kRoll)};
+  programme::Programme programme{config::kProgrammeItems};
+  programme::Item item = {programme::Kind::kNone, chirp::Axis::kRoll};  // the last one started
+  uint8_t item_index = 0;
   quad::MotorPulses pulses = {{1000, 1000, 1000, 1000}};
   bool esc_ok = false;
   bool loop_healthy = true;
@@ -95,35 +116,58 @@ struct Flight {
 };
 Flight g;
 // Configuration rather than state (config::load_mission() fills it at init), and outside g so the
-// linker drops its 129 bytes when the script is not a mission.
+// linker drops its 129 bytes when the programme holds no mission.
 nav::Mission g_mission;
 
 bool script_running() { return g.sweep.active() || g.doublet.active() || g.mission_active; }
+// Whether the item is still doing its job (a mission that reached its last waypoint holds there
+// until channel 5 goes off, but it is done).
+bool item_running() { return g.sweep.active() || g.doublet.active() || (g.mission_active && !g.nav_out.mission_done); }
 
 void stop_script() {
   g.sweep.abort();
   g.doublet.abort();
   if (g.mission_active) g.navigator.stop();
   g.mission_active = false;
+  g.nav_out.steering = false;
+  g.nav_out.mission_done = false;
 }
 
-void start_script() {
-  switch (config::kScript) {
-    case config::Script::kChirp: g.sweep.start(); break;
-    case config::Script::kDoublet: g.doublet.start(); break;
-    case config::Script::kMission:
-      g.mission_active = gps::mission_fix_refusals(g.gps, config::kMissionFix, g.now_ms) == 0 &&
-                         g.navigator.start_mission(g_mission, g.frame);
+void start_item(uint8_t index) {
+  const programme::Item item = config::programme_item(index);
+  g.item = item;
+  g.item_index = index;
+  switch (item.kind) {
+    case programme::Kind::kChirp:
+      g.sweep.configure(sweep_settings(item.axis));
+      g.sweep.start();
       break;
+    case programme::Kind::kDoublet:
+      g.doublet.configure(doublet_settings(item.axis));
+      g.doublet.start();
+      break;
+    case programme::Kind::kMission:
+      if (config::kProgrammeHasMission) {
+        g.mission_active = gps::mission_fix_refusals(g.gps, config::mission_fix(), g.now_ms) == 0 &&
+                           g.navigator.start_mission(g_mission, g.frame);
+      }
+      break;
+    case programme::Kind::kNone: break;
   }
+}
+
+// The throttle as the safety logic sees it: in altitude hold the landing detector's, not the stick's.
+float safety_throttle() {
+  return altitude::throttle_for_safety(g.pilot.collective, g.alt_hold.active(), g.land.landed(), g.hover.hover());
 }
 
 uint32_t observed_conditions() {
   const quad::AttitudeState& a = g.estimator.state();
   const safety::Observations o = {
-      g.receiver.link_ok(), g.ch6.channel_ok, g.ch6.kill, g.arm_request, g.pilot.collective,
+      g.receiver.link_ok(), g.ch6.channel_ok, g.ch6.kill, g.arm_request, safety_throttle(),
       g.estimating, a.roll_rad, a.pitch_rad, g.imu.healthy(), g.bias_known, g.now_ms,
-      g.loop_healthy, g.esc_ok, g.battery.ok_to_arm(), g.battery.critical()};
+      g.loop_healthy, g.esc_ok, g.battery.ok_to_arm(), g.battery.critical(), g.vertical.valid(),
+      g.land.landed()};
   return safety::conditions(o, g.limits);
 }
 
@@ -188,7 +232,7 @@ void init() {
   g.law.reset();
 
   g.navigator.configure(config::nav_config());
-  config::load_mission(g_mission);
+  if (config::kProgrammeHasMission) config::load_mission(g_mission);
 
   if (g.resume) {
     // Back from a watchdog reset in flight: the saved gyro bias, no calibration, no boot grace.
@@ -229,9 +273,21 @@ void sensors_task() {
     const float dt_s = attitude::sample_dt_s(g.sample.t_us, g.last_sample_us);
     g.last_sample_us = g.sample.t_us;
     g.estimator.update(g.sample, g.imu.fresh(), dt_s);
+    // The earth-frame vertical acceleration from the filter's kept sines and cosines (no trig here).
+    const attitude::ComplementaryFilter& f = g.estimator.filter();
+    const float a_up = (g.imu.healthy() & quad::kSensorAccel)
+                           ? altitude::up_acceleration_m_s2(g.sample.accel_m_s2, f.sin_roll(), f.cos_roll(),
+                                                            f.sin_pitch(), f.cos_pitch())
+                           : NAN;
+    g.vertical.predict(a_up, dt_s);
   }
+  g.vertical.set_on_ground(!g.supervisor.armed());
+  g.vertical.set_rotors_turning(g.supervisor.armed());
   quad::BaroSample baro;
-  if (g.imu.get_baro(baro)) g.estimator.update_baro(baro);
+  if (g.imu.get_baro(baro)) {
+    g.estimator.update_baro(baro);
+    if (g.estimator.baro_altitude().referenced()) g.vertical.correct(g.estimator.baro_altitude().altitude_m());
+  }
 }
 
 void radio_task() {
@@ -247,27 +303,41 @@ void radio_task() {
   const receiver::Switch::Event e =
       g.script_switch.update(rx.pulse_us[receiver::kScript], rx.fresh & script_bit, alive & script_bit);
   if (e != receiver::Switch::Event::kNone) g.script_event = e;
+  const uint8_t hold_bit = 1u << receiver::kAltHold;
+  g.alt_switch.update(rx.pulse_us[receiver::kAltHold], rx.fresh & hold_bit, alive & hold_bit);
 }
 
 void control_task() {
   const bool was_armed = g.supervisor.armed();
-  g.supervisor.update(observed_conditions(), g.pilot.collective, g.dt_ms);
+  g.supervisor.update(observed_conditions(), safety_throttle(), g.dt_ms);
   g.arm_request = false;
   const bool armed = g.supervisor.armed();
   if (armed && !was_armed) g.law.reset();  // bumpless start from the current state
 
-  // The programmed script (channel 5) runs only in normal armed flight (and a mission only with
-  // its sensors).
-  if (!safety::script_allowed(g.supervisor.state(), config::kScript == config::Script::kMission, g.imu.healthy())) {
+  // The programme (channel 5) runs only in normal armed flight (and a mission only with its
+  // sensors).
+  const bool mission_next = config::programme_item(g.programme.current()).kind == programme::Kind::kMission;
+  const programme::Edge edge = g.script_event == receiver::Switch::Event::kOn    ? programme::Edge::kOn
+                               : g.script_event == receiver::Switch::Event::kOff ? programme::Edge::kOff
+                                                                                 : programme::Edge::kNone;
+  const programme::Decision d = g.programme.update(
+      edge, safety::script_allowed(g.supervisor.state(), mission_next, g.imu.healthy()), item_running());
+  if (d.action == programme::Action::kStop) {
     stop_script();
-  } else if (g.script_event == receiver::Switch::Event::kOn) {
-    start_script();
-  } else if (g.script_event == receiver::Switch::Event::kOff) {
-    stop_script();
+  } else if (d.action == programme::Action::kStart) {
+    start_item(d.item);
   }
   g.script_event = receiver::Switch::Event::kNone;
 
-  quad::Setpoints sp = g.supervisor.apply(g.pilot);
+  // Height: the estimate into the state the law sees; altitude hold (channel 7) on the pilot's
+  // setpoints; the failsafe's stages on the estimate while it is valid.
+  quad::AttitudeState state = g.estimator.state();
+  state.altitude_m = g.vertical.height_m();
+  state.climb_rate_m_s = g.vertical.climb_rate_m_s();
+  const bool height_valid = g.vertical.valid();
+  g.alt_hold.update(g.alt_switch.on(), height_valid, g.supervisor.state() == safety::State::kArmed,
+                    state.altitude_m, state.climb_rate_m_s, config::kLoopDt_s, g.pilot.collective);
+  quad::Setpoints sp = g.supervisor.apply(g.alt_hold.apply(g.pilot, g.hover.hover()), height_valid, g.hover.hover());
   if (g.mission_active && g.nav_out.steering) nav::apply(g.nav_out, sp);
   if (g.sweep.active()) g.sweep.update(config::kLoopDt_s);
   if (g.doublet.active()) g.doublet.update(config::kLoopDt_s);
@@ -275,7 +345,11 @@ void control_task() {
   g.doublet.add_to(sp);
 
   g.law.set_armed(armed);
-  quad::VirtualCommands u = g.law.update(g.estimator.state(), sp, config::kLoopDt_s);
+  quad::VirtualCommands u = g.law.update(state, sp, config::kLoopDt_s);
+  g.land.update(sp.vertical_mode, state.climb_rate_m_s, u.collective, g.hover.hover(), g.dt_ms);
+  const attitude::ComplementaryFilter& f = g.estimator.filter();
+  g.hover.update(u.collective, altitude::airborne(armed, height_valid, g.land.landed()), state.altitude_m,
+                 state.climb_rate_m_s, f.cos_roll() * f.cos_pitch(), config::kLoopDt_s);
   g.sweep.add_to(u);
   g.doublet.add_to(u);
   g.pulses = g.mixer.mix(u, armed);
@@ -306,6 +380,13 @@ void gps_task() {
     float north_m, east_m;
     g.frame.to_ne_m(g.gps.location(), north_m, east_m);
     g.kalman.update_position(north_m, east_m);
+    // RMC's speed and course of the same epoch: without them the filter's velocity comes from
+    // the positions alone, a second or more late.
+    if (g.gps.updated(gps::kSpeed) && g.gps.updated(gps::kCourse)) {
+      float vn, ve;
+      gps::ground_velocity_ne_m_s(g.gps, vn, ve);
+      g.kalman.update_velocity(vn, ve);
+    }
   }
   g.gps.clear_updated();
 }
@@ -375,6 +456,12 @@ Status status() {
   s.position_valid = g.position_valid;
   s.north_m = g.kalman.north_m();
   s.east_m = g.kalman.east_m();
+  s.height_m = g.vertical.height_m();
+  s.climb_rate_m_s = g.vertical.climb_rate_m_s();
+  s.height_valid = g.vertical.valid();
+  s.alt_hold = g.alt_hold.active();
+  s.landed = g.land.landed();
+  s.hover_collective = g.hover.hover();
   return s;
 }
 
@@ -383,7 +470,10 @@ Telemetry telemetry() {
   t.setpoints = g.flown_sp;
   t.commands = g.flown_u;
   t.script = g.sweep.active() ? g.sweep.output() : g.doublet.active() ? g.doublet.output() : 0.0f;
-  t.script_axis = (uint8_t)(g.doublet.active() ? config::doublet_config().axis : config::sweep_config().axis);
+  const bool running = script_running();
+  t.script_kind = (uint8_t)(running ? g.item.kind : programme::Kind::kNone);
+  t.script_axis = (uint8_t)(running && g.item.kind != programme::Kind::kMission ? g.item.axis : chirp::Axis::kRoll);
+  t.script_item = g.item_index;
   t.accel_m_s2 = g.sample.accel_m_s2;
   t.receiver = g.receiver.pulses();
   t.gps_fix = gps::is_measured_fix(g.gps);

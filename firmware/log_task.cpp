@@ -17,6 +17,8 @@ logger::FlightLog g_log(g_ring, config::kLogRingBlocks);
 logger::EventTracker g_events;
 uint32_t g_last_fix_tod_ms = 0xFFFFFFFFUL;
 uint16_t g_status_countdown = 0;
+uint8_t g_height_countdown = 0;
+bool g_height_due = false;  // an HGT record waits for the card to catch up (append_optional)
 uint16_t g_stack_unused = 0xFFFF;
 
 uint32_t now_us() { return hal::clock::now_us(); }
@@ -36,7 +38,7 @@ void append_row(uint32_t t_us, const flight::Status& s, const flight::Telemetry&
   r.rc2_us = tm.receiver.pulse_us[1];
   r.rc3_us = tm.receiver.pulse_us[2];
   r.rc4_us = tm.receiver.pulse_us[3];
-  r.rc5_us = tm.receiver.pulse_us[4];
+  r.rc5_us = fmt::to_u8(tm.receiver.pulse_us[4], fmt::row_per_unit::rc5_us);
   r.rc6_us = tm.receiver.pulse_us[5];
   r.roll_sp_rad = fmt::to_i16(tm.setpoints.roll_rad, fmt::row_per_unit::roll_sp_rad);
   r.pitch_sp_rad = fmt::to_i16(tm.setpoints.pitch_rad, fmt::row_per_unit::pitch_sp_rad);
@@ -44,6 +46,7 @@ void append_row(uint32_t t_us, const flight::Status& s, const flight::Telemetry&
   r.collective_sp = fmt::to_i16(tm.setpoints.collective, fmt::row_per_unit::collective_sp);
   r.script = fmt::to_i16(tm.script, fmt::row_per_unit::script);
   r.script_axis = tm.script_axis;
+  r.script_kind = tm.script_kind;
   r.roll_rad = fmt::to_i16(s.attitude.roll_rad, fmt::row_per_unit::roll_rad);
   r.pitch_rad = fmt::to_i16(s.attitude.pitch_rad, fmt::row_per_unit::pitch_rad);
   r.yaw_rad = fmt::to_i16(s.attitude.yaw_rad, fmt::row_per_unit::yaw_rad);
@@ -62,6 +65,22 @@ void append_row(uint32_t t_us, const flight::Status& s, const flight::Telemetry&
   r.esc3_us = s.pulses.pulse_us[2];
   r.esc4_us = s.pulses.pulse_us[3];
   g_log.append(&r, sizeof r);
+}
+
+bool append_height(uint32_t t_us, const flight::Status& s, const flight::Telemetry& tm) {
+  fmt::Height h;
+  h.type = fmt::kRecordHeight;
+  h.t_s = t_us;
+  h.height_m = fmt::to_i16(s.height_m, fmt::height_per_unit::height_m);
+  h.climb_m_s = fmt::to_i16(s.climb_rate_m_s, fmt::height_per_unit::climb_m_s);
+  h.height_sp_m = fmt::to_i16(tm.setpoints.altitude_m, fmt::height_per_unit::height_sp_m);
+  h.climb_sp_m_s = fmt::to_i16(tm.setpoints.climb_rate_m_s, fmt::height_per_unit::climb_sp_m_s);
+  h.hover_u1 = fmt::to_i16(s.hover_collective, fmt::height_per_unit::hover_u1);
+  h.u1 = fmt::to_i16(tm.commands.collective, fmt::height_per_unit::u1);
+  h.vflags = (uint8_t)((s.height_valid ? fmt::kVflagHeightValid : 0) | (s.alt_hold ? fmt::kVflagAltHold : 0) |
+                       (s.landed ? fmt::kVflagLanded : 0) |
+                       ((uint8_t)tm.setpoints.vertical_mode << fmt::kVflagModeShift));
+  return g_log.append_optional(&h, sizeof h);
 }
 
 void append_gps(uint32_t t_us, const flight::Telemetry& tm) {
@@ -126,6 +145,8 @@ void init() {
   g_log.append(&boot, sizeof boot);
   g_last_fix_tod_ms = 0xFFFFFFFFUL;
   g_status_countdown = 0;
+  g_height_countdown = 0;
+  g_height_due = false;
   g_events = logger::EventTracker();
 }
 
@@ -141,6 +162,9 @@ void run() {
   in.state = (uint8_t)s.state;
   in.rc_link = s.rc_link;
   in.script_active = s.script_active;
+  in.script_kind = tm.script_kind;
+  in.script_axis = tm.script_axis;
+  in.script_item = tm.script_item;
   in.sensors_healthy = s.imu_healthy;
   fmt::Event events[logger::EventTracker::kMaxEventsPerUpdate];
   uint8_t n = g_events.update(in, t_us, events);
@@ -150,6 +174,12 @@ void run() {
     g_last_fix_tod_ms = tm.gps_fix_time_of_day_ms;
     append_gps(t_us, tm);
   }
+  if (g_height_countdown == 0) {
+    g_height_countdown = config::kLogHz / config::kLogHeightHz;
+    g_height_due = true;
+  }
+  --g_height_countdown;
+  if (g_height_due && append_height(t_us, s, tm)) g_height_due = false;
   if (g_status_countdown == 0) {
     g_status_countdown = config::kLogHz / config::kLogStatusHz;
     append_status(t_us);

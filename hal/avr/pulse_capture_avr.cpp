@@ -13,7 +13,7 @@ hal::detail::PulseDecoder g_decoder;  // the reader's: pulse_capture::read() fee
 struct IrqLock {
   using Guard = hal::detail::IrqGuard;
   static uint32_t overflows() { return hal::detail::g_timer5_overflows; }
-  static uint8_t levels() { return (uint8_t)(PINK & 0x3F); }
+  static uint8_t levels() { return (uint8_t)(PINK & hal::pulse_capture::kChannelMask); }
 };
 }  // namespace
 
@@ -21,7 +21,7 @@ struct IrqLock {
 // reader's (edge_ring.h).
 ISR(PCINT2_vect) {
   const uint16_t tcnt = TCNT5;
-  const uint8_t levels = (uint8_t)((PINK & 0x3F) | ((TIFR5 & (1 << TOV5)) ? hal::detail::EdgeRing::kTovPending : 0));
+  const uint8_t levels = (uint8_t)((PINK & hal::pulse_capture::kChannelMask) | ((TIFR5 & (1 << TOV5)) ? hal::detail::EdgeRing::kTovPending : 0));
   g_edges.push(tcnt, (uint16_t)hal::detail::g_timer5_overflows, levels);
 }
 
@@ -30,11 +30,11 @@ namespace pulse_capture {
 
 void init() {
   ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
-    DDRK &= (uint8_t)~0x3F;
-    PORTK |= 0x3F;
+    DDRK &= (uint8_t)~hal::pulse_capture::kChannelMask;
+    PORTK |= hal::pulse_capture::kChannelMask;
     g_edges.reset();
-    g_decoder.reset((uint8_t)(PINK & 0x3F));
-    PCMSK2 = 0x3F;
+    g_decoder.reset((uint8_t)(PINK & hal::pulse_capture::kChannelMask));
+    PCMSK2 = hal::pulse_capture::kChannelMask;
     PCIFR = (1 << PCIF2);
     PCICR |= (1 << PCIE2);
   }

@@ -17,16 +17,17 @@ namespace detail {
 struct Edge {
   uint16_t tcnt;       // TCNT5, read first
   uint16_t overflows;  // low half of the Timer5 overflow count: edges stay decodable for 35 min
-  uint8_t levels;      // PINK & 0x3F, bit 7: TOV5 was pending (read after TCNT5)
+  uint8_t levels;      // PINK & pulse_capture::kChannelMask, bit 7: TOV5 was pending (read after TCNT5)
 };
 
 class EdgeRing {
  public:
-  // 15 edges: more than two 22 ms receiver frames of a sequential receiver (7 interrupts a
-  // frame when one channel's fall is the next one's rise, 12 otherwise, 50 Hz) at any loop rate
-  // whose iterations fit their period.
+  // 15 edges: a whole 22 ms frame of a sequential receiver (8 interrupts when one channel's fall
+  // is the next one's rise, 14 otherwise, for 7 channels), where the loop reads every 10 ms or
+  // faster.
   static constexpr uint8_t kSlots = 16;
   static constexpr uint8_t kTovPending = 0x80;
+  static_assert((pulse_capture::kChannelMask & kTovPending) == 0, "the TOV5 mark needs a bit no channel uses");
 
   // In the ISR. A full ring drops the edge and every later one until the reader has emptied it,
   // so what it holds is an unbroken run of edges and the loss sits after the last of them.
@@ -74,7 +75,7 @@ inline uint32_t edge_ticks(const Edge& e, uint32_t overflows_now) {
 
 // What both implementations' pulse_capture::read() run: pop under their lock, decode outside it.
 // Lock must provide a scope guard type `Guard` (interrupts off), and, read under it,
-// `uint32_t overflows()` (the Timer5 overflow count) and `uint8_t levels()` (PINK & 0x3F).
+// `uint32_t overflows()` (the Timer5 overflow count) and `uint8_t levels()` (PINK & kChannelMask).
 template <class Lock>
 void drain(EdgeRing& ring, PulseDecoder& decoder) {
   for (;;) {
@@ -93,7 +94,7 @@ void drain(EdgeRing& ring, PulseDecoder& decoder) {
       if (lost) decoder.resync(levels_now);
       return;
     }
-    decoder.on_edge((uint8_t)(e.levels & 0x3F), edge_ticks(e, overflows));
+    decoder.on_edge((uint8_t)(e.levels & pulse_capture::kChannelMask), edge_ticks(e, overflows));
   }
 }
 

@@ -45,7 +45,7 @@ struct HostLock {
     Guard() {}  // user-provided: a scope guard, not an unused variable
   };
   static uint32_t overflows() { return clock::now_ticks() >> 16; }
-  static uint8_t levels() { return (uint8_t)(g_port_in[(uint8_t)gpio::Port::K] & 0x3F); }
+  static uint8_t levels() { return (uint8_t)(g_port_in[(uint8_t)gpio::Port::K] & pulse_capture::kChannelMask); }
 };
 
 uint8_t g_reset_cause = system::kResetPowerOn;
@@ -108,7 +108,7 @@ uint32_t spi_bytes() { return g_spi_bytes; }
 void pulse_capture_set_levels(uint8_t levels) {
   g_port_in[(uint8_t)gpio::Port::K] = levels;
   const uint32_t now = clock::now_ticks();
-  g_edges.push((uint16_t)now, (uint16_t)(now >> 16), (uint8_t)(levels & 0x3F));
+  g_edges.push((uint16_t)now, (uint16_t)(now >> 16), (uint8_t)(levels & pulse_capture::kChannelMask));
 }
 uint8_t gpio_port_output(uint8_t port_index) { return port_index < kPorts ? g_port_out[port_index] : 0; }
 uint8_t gpio_port_direction(uint8_t port_index) { return port_index < kPorts ? g_port_ddr[port_index] : 0; }
@@ -133,7 +133,7 @@ void reset_esc() {
 }
 void reset_pulse_capture() {
   g_edges.reset();
-  g_decoder.reset(0x3F);
+  g_decoder.reset(pulse_capture::kChannelMask);
 }
 void reset_gpio() {
   memset(g_port_out, 0, sizeof g_port_out);
@@ -205,7 +205,7 @@ uint16_t frame_hz() { return g_esc_frame_hz; }
 namespace pulse_capture {
 void init() {
   g_edges.reset();
-  g_decoder.reset(0x3F);
+  g_decoder.reset(pulse_capture::kChannelMask);
 }
 void read(Snapshot& out) {
   detail::drain<HostLock>(g_edges, g_decoder);

@@ -13,6 +13,7 @@ const ColumnSpec kRowColumns[] PROGMEM = {QUAD_LOG_ROW_COLUMNS(QUAD_LOG_SPEC)};
 const ColumnSpec kGpsColumns[] PROGMEM = {QUAD_LOG_GPS_COLUMNS(QUAD_LOG_SPEC)};
 const ColumnSpec kEventColumns[] PROGMEM = {QUAD_LOG_EVENT_COLUMNS(QUAD_LOG_SPEC)};
 const ColumnSpec kStatusColumns[] PROGMEM = {QUAD_LOG_STATUS_COLUMNS(QUAD_LOG_SPEC)};
+const ColumnSpec kHeightColumns[] PROGMEM = {QUAD_LOG_HEIGHT_COLUMNS(QUAD_LOG_SPEC)};
 #undef QUAD_LOG_SPEC
 template <typename T, size_t N>
 constexpr uint8_t count(const T (&)[N]) {
@@ -25,6 +26,7 @@ const RecordSpec kRecords[] PROGMEM = {
     {kRecordGps, sizeof(Gps), "GPS", kGpsColumns, count(kGpsColumns)},
     {kRecordEvent, sizeof(Event), "EVENT", kEventColumns, count(kEventColumns)},
     {kRecordStatus, sizeof(Status), "STATUS", kStatusColumns, count(kStatusColumns)},
+    {kRecordHeight, sizeof(Height), "HGT", kHeightColumns, count(kHeightColumns)},
 };
 const uint8_t kRecordCount = sizeof(kRecords) / sizeof(kRecords[0]);
 
@@ -41,6 +43,13 @@ uint16_t to_u16(float value, float per_unit) {
   if (!(r > 0.0f)) return 0;
   if (r >= 65535.0f) return 65535;
   return (uint16_t)(r + 0.5f);
+}
+
+uint8_t to_u8(float value, float per_unit) {
+  float r = value * per_unit;
+  if (!(r > 0.0f)) return 0;
+  if (r >= 255.0f) return 255;
+  return (uint8_t)(r + 0.5f);
 }
 
 void put_u16(uint8_t* p, uint16_t v) {

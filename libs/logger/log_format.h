@@ -37,6 +37,7 @@ constexpr uint8_t kRecordRow = 0x01;     // every control iteration
 constexpr uint8_t kRecordGps = 0x02;     // every new GPS fix
 constexpr uint8_t kRecordEvent = 0x03;   // arming, failsafes, sensor faults, reset cause, log trouble
 constexpr uint8_t kRecordStatus = 0x04;  // once a second: stack low-water, drops, card figures
+constexpr uint8_t kRecordHeight = 0x05;  // 10 Hz: the vertical estimate and setpoints (HGT)
 constexpr uint8_t kRecordFmt = 0xF0;     // schema: a record type
 constexpr uint8_t kRecordCol = 0xF1;     // schema: one column of a record type
 
@@ -78,7 +79,7 @@ struct QUAD_LOG_PACKED ColRecord {
   X(rc2_us, uint16_t, 'H', 1.0f, "us")                    \
   X(rc3_us, uint16_t, 'H', 1.0f, "us")                    \
   X(rc4_us, uint16_t, 'H', 1.0f, "us")                    \
-  X(rc5_us, uint16_t, 'H', 1.0f, "us")                    \
+  X(rc5_us, uint8_t, 'B', 8.0f, "us")                     \
   X(rc6_us, uint16_t, 'H', 1.0f, "us")                    \
   X(roll_sp_rad, int16_t, 'h', 1e-4f, "rad")              \
   X(pitch_sp_rad, int16_t, 'h', 1e-4f, "rad")             \
@@ -86,6 +87,7 @@ struct QUAD_LOG_PACKED ColRecord {
   X(collective_sp, int16_t, 'h', 1e-4f, "")               \
   X(script, int16_t, 'h', 1e-4f, "")                      \
   X(script_axis, uint8_t, 'B', 1.0f, "")                  \
+  X(script_kind, uint8_t, 'B', 1.0f, "")                  \
   X(roll_rad, int16_t, 'h', 1e-4f, "rad")                 \
   X(pitch_rad, int16_t, 'h', 1e-4f, "rad")                \
   X(yaw_rad, int16_t, 'h', 1e-4f, "rad")                  \
@@ -103,6 +105,23 @@ struct QUAD_LOG_PACKED ColRecord {
   X(esc2_us, uint16_t, 'H', 1.0f, "us")                   \
   X(esc3_us, uint16_t, 'H', 1.0f, "us")                   \
   X(esc4_us, uint16_t, 'H', 1.0f, "us")
+
+// HGT: its own 10 Hz record rather than ROW columns, so ROW stays 70 bytes (7 a block) and the
+// 4-block ring still rides out a 200 ms card stall (the height's own bandwidth is ~1 Hz).
+#define QUAD_LOG_HEIGHT_COLUMNS(X)                \
+  X(t_s, uint32_t, 'I', 1e-6f, "s")               \
+  X(height_m, int16_t, 'h', 1e-2f, "m")           \
+  X(climb_m_s, int16_t, 'h', 1e-3f, "m/s")        \
+  X(height_sp_m, int16_t, 'h', 1e-2f, "m")        \
+  X(climb_sp_m_s, int16_t, 'h', 1e-3f, "m/s")     \
+  X(hover_u1, int16_t, 'h', 1e-4f, "")            \
+  X(u1, int16_t, 'h', 1e-4f, "")                  \
+  X(vflags, uint8_t, 'B', 1.0f, "bits")
+
+// HGT vflags: bit 0 height estimate valid, 1 altitude hold flying, 2 landed (landing detector),
+// bits 4-5 the setpoints' quad::VerticalMode (0 collective, 1 altitude, 2 climb rate).
+constexpr uint8_t kVflagHeightValid = 1u << 0, kVflagAltHold = 1u << 1, kVflagLanded = 1u << 2;
+constexpr uint8_t kVflagModeShift = 4;
 
 #define QUAD_LOG_GPS_COLUMNS(X)                 \
   X(t_s, uint32_t, 'I', 1e-6f, "s")             \
@@ -146,13 +165,22 @@ struct QUAD_LOG_PACKED Status {
   uint8_t type;  // kRecordStatus
   QUAD_LOG_STATUS_COLUMNS(QUAD_LOG_FIELD)
 };
+struct QUAD_LOG_PACKED Height {
+  uint8_t type;  // kRecordHeight
+  QUAD_LOG_HEIGHT_COLUMNS(QUAD_LOG_FIELD)
+};
 #undef QUAD_LOG_FIELD
 // Stored units per column unit (1 / scale), for the writer: a multiplication, not a division.
 #define QUAD_LOG_PER_UNIT(name, ctype, storage, scale, unit) constexpr float name = 1.0f / (scale);
 namespace row_per_unit {
 QUAD_LOG_ROW_COLUMNS(QUAD_LOG_PER_UNIT)
 }
+namespace height_per_unit {
+QUAD_LOG_HEIGHT_COLUMNS(QUAD_LOG_PER_UNIT)
+}
 #undef QUAD_LOG_PER_UNIT
+// rc5_us (the programme switch) is kept to 8 us in a byte to make room for script_kind: 7 rows
+// of 70 bytes fill a block, and the ring's 28 rows ride out a 200 ms card stall.
 static_assert(sizeof(Row) == 70, "7 rows fill a block's payload");
 static_assert(sizeof(ColRecord) == 30, "schema record size is part of the format");
 static_assert(sizeof(FmtRecord) == 12, "schema record size is part of the format");
@@ -168,8 +196,8 @@ enum EventCode : uint8_t {
   kEventSensorRecovered = 7,// a: healthy mask now, b: mask before
   kEventRcLost = 8,
   kEventRcRegained = 9,
-  kEventScriptStart = 10,
-  kEventScriptStop = 11,
+  kEventScriptStart = 10,   // a: programme::Kind (1 chirp, 2 doublet, 3 mission), b: axis | item << 8
+  kEventScriptStop = 11,    // a, b: as the start
 };
 
 // The schema as data, for the writer (flash on the AVR) and for tests.
@@ -193,6 +221,7 @@ extern const uint8_t kRecordCount;
 // stores 0).
 int16_t to_i16(float value, float per_unit);
 uint16_t to_u16(float value, float per_unit);
+uint8_t to_u8(float value, float per_unit);
 
 // Header helpers (little-endian on every target).
 void put_u16(uint8_t* p, uint16_t v);

@@ -33,6 +33,9 @@ struct Flight {
   long iteration = 0;
   uint64_t next_tick_us = 0;
   uint32_t max_step_bytes = 0;
+  long height_every = 0;  // > 0: an HGT record every this many iterations, as the firmware writes
+  long heights_kept = 0;
+  bool height_due = false;
 
   explicit Flight(const Image& img, bool attach = true, uint8_t ring_blocks = 4,
                   const devices::SdCard::Config& card = devices::SdCard::Config())
@@ -66,6 +69,17 @@ struct Flight {
       next_tick_us += 10000;
       Row r = row_for(iteration, (uint32_t)now_us());
       if (log.append(&r, sizeof r)) kept.push_back(r);
+      if (height_every > 0 && iteration % height_every == 0) height_due = true;
+      if (height_due) {
+        logger::format::Height h = {};
+        h.type = logger::format::kRecordHeight;
+        h.t_s = r.t_s;
+        h.height_m = (int16_t)iteration;
+        if (log.append_optional(&h, sizeof h)) {
+          ++heights_kept;
+          height_due = false;  // as firmware/log_task.cpp: offered again until taken
+        }
+      }
       uint32_t b0 = hal::fake::spi_bytes();
       log.step(hal::clock::now_us());
       max_step_bytes = std::max(max_step_bytes, hal::fake::spi_bytes() - b0);
@@ -369,12 +383,13 @@ TEST(FlightLog, Fat32WithMirroringOffWritesOnlyTheActiveFat) {
 }
 
 // A card write stall of stall_ms at iteration 100; returns rows lost.
-uint32_t stall_case(const std::string& name, uint32_t stall_ms) {
+uint32_t stall_case(const std::string& name, uint32_t stall_ms, long height_every = 0) {
   Image img = test_support::make_image(name, 32, 64, 1);
   std::vector<Row> kept;
   uint32_t lost;
   {
     Flight f(img);
+    f.height_every = height_every;
     if (f.open() != LogState::kLogging) return 0xFFFFFFFF;
     f.fly(100);
     f.model->stall_next_writes(stall_ms * 1000);
@@ -384,6 +399,11 @@ uint32_t stall_case(const std::string& name, uint32_t stall_ms) {
     EXPECT_GE(f.log.card_counters().max_busy_us, stall_ms * 1000 - 10000);
     lost = f.log.counters().rows_dropped;
     EXPECT_EQ(lost + f.kept.size(), 500u);
+    if (height_every > 0) {
+      // Offered again until taken, the HGT records are all there but those the stall swallowed.
+      EXPECT_LE(f.heights_kept, 500 / height_every);
+      EXPECT_GE(f.heights_kept, 500 / height_every - (long)(stall_ms / (10 * height_every)) - 1);
+    }
     kept = f.kept;
   }
   std::string report;
@@ -397,6 +417,15 @@ uint32_t stall_case(const std::string& name, uint32_t stall_ms) {
 TEST(FlightLog, A200msCardStallLosesNoRow) {
   uint32_t lost = stall_case("stall200", 200);
   std::cout << "rows lost in a 200 ms stall at 100 Hz: " << lost << "\n";
+  EXPECT_EQ(lost, 0u);
+}
+
+TEST(FlightLog, A200msCardStallLosesNoRowWithTheHeightRecordsToo) {
+  // The firmware's mix: a ROW every iteration, an HGT every tenth (config::kLogHeightHz), the HGT
+  // through append_optional(): it yields while the card is behind. (Appended like a ROW, it would
+  // cost 2 rows in this stall.)
+  uint32_t lost = stall_case("stall200h", 200, 10);
+  std::cout << "rows lost in a 200 ms stall with HGT at 10 Hz: " << lost << "\n";
   EXPECT_EQ(lost, 0u);
 }
 

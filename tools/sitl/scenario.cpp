@@ -21,7 +21,9 @@ const std::set<std::string>& quantities() {
       "failsafes", "i2c_recoveries", "fw_loop_max", "console", "status_lines",
       // the harness's own measurements
       "max_loop_cycles", "mean_loop_cycles", "p99_loop_cycles", "loop_overruns", "tick_jitter_cycles", "iterations", "resets",
-      "stack_bytes", "twi_bytes", "spi_bytes"};
+      "stack_bytes", "twi_bytes", "spi_bytes",
+      // the model's true position about the origin (m) and the scenario's waypoints reached
+      "north", "east", "distance", "waypoints_reached"};
   return q;
 }
 
@@ -122,6 +124,7 @@ bool check_event(const std::vector<std::string>& w, std::string* why) {
   }
   if (cmd == "kill") return want(2) && one_of(w[1], {"kill", "run"});
   if (cmd == "script") return want(2) && one_of(w[1], {"on", "off"});
+  if (cmd == "althold") return want(2) && one_of(w[1], {"on", "off"});
   if (cmd == "hold") {
     if (!want(2)) return false;
     if (w[1] == "off") return true;
@@ -134,8 +137,8 @@ bool check_event(const std::vector<std::string>& w, std::string* why) {
   if (cmd == "radio") return want(2) && one_of(w[1], {"lost", "ok"});
   if (cmd == "wire") {
     if (!want(3)) return false;
-    if (!parse_number(w[1], &v) || v < 1 || v > 6 || v != std::floor(v)) {
-      *why = "wire wants a channel 1..6";
+    if (!parse_number(w[1], &v) || v < 1 || v > 7 || v != std::floor(v)) {
+      *why = "wire wants a channel 1..7";
       return false;
     }
     return one_of(w[2], {"cut", "ok"});
@@ -143,9 +146,9 @@ bool check_event(const std::vector<std::string>& w, std::string* why) {
   if (cmd == "glitch") {
     double us = 0;
     if (!want(3)) return false;
-    if (!parse_number(w[1], &v) || v < 1 || v > 6 || v != std::floor(v) || !parse_number(w[2], &us) ||
+    if (!parse_number(w[1], &v) || v < 1 || v > 7 || v != std::floor(v) || !parse_number(w[2], &us) ||
         us < 1 || us > 15000) {
-      *why = "glitch wants a channel 1..6 and a pulse in us (1..15000)";
+      *why = "glitch wants a channel 1..7 and a pulse in us (1..15000)";
       return false;
     }
     return true;
@@ -165,6 +168,11 @@ bool check_event(const std::vector<std::string>& w, std::string* why) {
     return true;
   }
   if (cmd == "stuck-loop" || cmd == "brownout") return want(1);
+  if (cmd == "phase") {
+    if (w.size() >= 2) return true;
+    *why = "phase wants a name";
+    return false;
+  }
   if (cmd == "gust") {
     double s = 0;
     if (!want(3)) return false;
@@ -215,6 +223,14 @@ bool parse_scenario(const std::string& text, const std::string& name, Scenario* 
       s.origin_lat_deg = a;
       s.origin_lon_deg = b;
       s.origin_alt_m = c;
+    } else if (w[0] == "waypoint") {
+      Waypoint wp;
+      wp.line = n;
+      if (w.size() != 4 || !parse_number(w[1], &wp.north_m) || !parse_number(w[2], &wp.east_m) ||
+          !parse_number(w[3], &wp.radius_m) || wp.radius_m <= 0 || std::fabs(wp.north_m) > 1e5 ||
+          std::fabs(wp.east_m) > 1e5)
+        return fail("waypoint wants north and east of the origin (m, |x| <= 100 km) and a radius > 0 (m)");
+      s.waypoints.push_back(wp);
     } else if (w[0] == "battery" && w.size() == 2) {
       if (!parse_number(w[1], &a) || a < 0 || a > 20.1) return fail("battery wants pack volts (0..20)");
       s.battery_v = a;

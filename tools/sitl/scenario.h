@@ -7,15 +7,21 @@
 //   battery 16.0                 pack volts at the start (4S)
 //   0.0 throttle 1024            stick (throttle roll pitch yaw) in us, or `center`
 //   4.5 kill run                 channel 6: kill (low) or run (high); run also arms
+//   5.0 althold on|off           channel 7: the altitude-hold switch
 //   5.0 hold 1.0                 the pilot flies the throttle to hold 1.0 m (`hold off` ends it)
-//   6.0 radio lost | radio ok    every receiver wire; `wire 3 cut|ok` one channel (1..6)
+//   6.0 radio lost | radio ok    every receiver wire; `wire 3 cut|ok` one channel (1..7)
 //   6.0 glitch 2 2600            the next pulse on channel 2 is 2600 us
 //   6.0 sensor gyro absent|garbage|ok   (accel gyro mag baro)
 //   6.0 gps outage|garbage|ok    6.0 sd pulled|stalled|ok    6.0 battery 10.2
+//                                (the pack also drives the motors: thrust goes with (V / 16 V)^2)
 //   6.0 stuck-loop               the Timer5 compare interrupt masked: wait_tick never returns
 //   6.0 brownout                 the supply dips: the chip resets with BORF set
 //   6.0 gust 80 0.5              a roll gust for 0.5 s: rotor thrust pushed as by 80 us more on
 //                                the left pair, 80 us less on the right (negative: the other way)
+//   6.0 phase chirp roll         names what the flight is doing from here (progress line, events)
+//   waypoint 20 0 3              a point north/east of the origin (m) and its radius (m): the
+//                                harness counts those the true position reaches, in order
+//                                (quantity waypoints_reached)
 //   at 7.5 expect |roll| < 5     assertions: `at T`, `by T` (true at some time between the last
 //                                event written above it and T),
 //   from 5 to 8 expect ...       (true throughout), `end expect ...` (at the end of the run)
@@ -54,6 +60,11 @@ struct Event {
   int line = 0;
 };
 
+struct Waypoint {
+  double north_m = 0, east_m = 0, radius_m = 0;
+  int line = 0;
+};
+
 struct Scenario {
   std::string name;
   uint32_t seed = 1;
@@ -62,6 +73,7 @@ struct Scenario {
   double battery_v = 16.0;  // the paper's 4S pack at 4.0 V a cell (firmware/config.h)
   std::vector<Event> events;  // sorted by time (stable)
   std::vector<Assertion> assertions;
+  std::vector<Waypoint> waypoints;  // in the order they must be reached
 };
 
 // Parses a scenario; false and "line N: reason" in *error on bad input.
