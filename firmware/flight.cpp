@@ -122,6 +122,7 @@ struct Flight {
   safety::Reason resume_failsafe = safety::Reason::kNone;
 
   uint32_t now_ms = 0;
+  uint16_t dt_ms = 0;  // since the previous iteration: whole ms, 2 or 3 at 400 Hz
   uint8_t led_phase = 0;
   safety::Limits limits = safety::make_limits(config::kThrottleLowCollective, config::kArmMaxTilt_rad,
                                               config::kTumbleTilt_rad, config::kBootSettle_ms);
@@ -278,7 +279,10 @@ void init() {
   refresh_record(g.record.collective);
 }
 
-void begin_iteration(uint32_t now_ms) { g.now_ms = now_ms; }
+void begin_iteration(uint32_t now_ms) {
+  g.dt_ms = (uint16_t)(now_ms - g.now_ms);
+  g.now_ms = now_ms;
+}
 void set_loop_healthy(bool healthy) { g.loop_healthy = healthy; }
 
 void sensors_task() {
@@ -338,7 +342,7 @@ void radio_task() {
 void control_task() {
   const bool was_armed = g.supervisor.armed();
   g.conditions = observed_conditions();
-  g.supervisor.update(g.conditions, safety_throttle(), config::kLoopDt_ms);
+  g.supervisor.update(g.conditions, safety_throttle(), g.dt_ms);
   g.arm_request = false;
   const bool armed = g.supervisor.armed();
   if (armed && !was_armed) g.law.reset();  // bumpless start from the current state
@@ -375,7 +379,7 @@ void control_task() {
 
   g.law.set_armed(armed);
   quad::VirtualCommands u = g.law.update(state, sp, config::kLoopDt_s);
-  g.land.update(sp.vertical_mode, state.climb_rate_m_s, u.collective, g.hover.hover(), config::kLoopDt_ms);
+  g.land.update(sp.vertical_mode, state.climb_rate_m_s, u.collective, g.hover.hover(), g.dt_ms);
   const attitude::ComplementaryFilter& f = g.estimator.filter();
   g.hover.update(u.collective, altitude::airborne(armed, height_valid, g.land.landed()), state.altitude_m,
                  state.climb_rate_m_s, f.cos_roll() * f.cos_pitch(), config::kLoopDt_s);
@@ -406,7 +410,7 @@ void calibration_task() {
     }
   }
   g.cal_session.start(g.gesture.update(g.receiver.pulses().pulse_us, g.supervisor.armed(), g.ch6.kill,
-                                       g.receiver.link_ok(), config::kLoopDt_ms),
+                                       g.receiver.link_ok(), g.dt_ms),
                       in);
   calibration::Event e;
   if (g.cal_session.next_event(e)) cal_console::event(e, g.cal_session.figures(), g.cal);

@@ -175,13 +175,13 @@ void run() {
     append_gps(t_us, tm);
   }
   if (g_height_countdown == 0) {
-    g_height_countdown = config::kLoopHz / config::kLogHeightHz;
+    g_height_countdown = config::kLogHz / config::kLogHeightHz;
     g_height_due = true;
   }
   --g_height_countdown;
   if (g_height_due && append_height(t_us, s, tm)) g_height_due = false;
   if (g_status_countdown == 0) {
-    g_status_countdown = config::kLoopHz / config::kLogStatusHz;
+    g_status_countdown = config::kLogHz / config::kLogStatusHz;
     append_status(t_us);
   }
   --g_status_countdown;

@@ -8,13 +8,26 @@
 #include "hal_avr_internal.h"
 #include "clock_compose.h"
 
+namespace hal {
+namespace detail {
+volatile uint32_t g_timer5_overflows = 0;
+}  // namespace detail
+}  // namespace hal
+
 namespace {
-volatile uint32_t g_overflows = 0;
+using hal::detail::g_timer5_overflows;
 volatile uint16_t g_tick_period = 0;
 volatile uint16_t g_ticks_pending = 0;
 }  // namespace
 
-ISR(TIMER5_OVF_vect) { g_overflows = g_overflows + 1; }
+ISR(TIMER5_OVF_vect) { g_timer5_overflows = g_timer5_overflows + 1; }
+
+// Compare B runs a fixed lead before every tick (hal::i2c::start_before_tick): it puts the queued
+// sensor reads on the bus, so they are in when the iteration starts.
+ISR(TIMER5_COMPB_vect) {
+  OCR5B = (uint16_t)(OCR5B + g_tick_period);
+  hal::detail::i2c_start_queued_irqs_off();
+}
 
 ISR(TIMER5_COMPA_vect) {
   OCR5A = (uint16_t)(OCR5A + g_tick_period);
@@ -27,7 +40,7 @@ namespace detail {
 uint32_t now_ticks_irqs_off() {
   uint16_t tcnt = TCNT5;
   bool pending = TIFR5 & (1 << TOV5);
-  return compose_ticks(g_overflows, tcnt, pending);
+  return compose_ticks(g_timer5_overflows, tcnt, pending);
 }
 }  // namespace detail
 
@@ -38,7 +51,7 @@ void init() {
     TCCR5A = 0;
     TCCR5B = 0;
     TCNT5 = 0;
-    g_overflows = 0;
+    g_timer5_overflows = 0;
     TIFR5 = (1 << TOV5) | (1 << OCF5A);
     TIMSK5 = (1 << TOIE5);
     TCCR5B = (1 << CS51);  // clk/8: 2 MHz
@@ -57,7 +70,7 @@ uint32_t now_us() {
   ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
     uint16_t tcnt = TCNT5;
     bool pending = TIFR5 & (1 << TOV5);
-    t = detail::compose_us(g_overflows, tcnt, pending);
+    t = detail::compose_us(g_timer5_overflows, tcnt, pending);
   }
   return t;
 }
@@ -80,6 +93,23 @@ bool start_tick(uint16_t period_ticks) {
   }
   return true;
 }
+
+}  // namespace clock
+
+namespace detail {
+bool clock_set_pre_tick(uint16_t lead_ticks) {
+  ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
+    TIMSK5 &= (uint8_t)~(1 << OCIE5B);
+    if (lead_ticks == 0 || !(TIMSK5 & (1 << OCIE5A)) || lead_ticks >= g_tick_period) return false;
+    OCR5B = (uint16_t)(OCR5A - lead_ticks);
+    TIFR5 = (1 << OCF5B);
+    TIMSK5 |= (1 << OCIE5B);
+  }
+  return true;
+}
+}  // namespace detail
+
+namespace clock {
 
 uint16_t take_ticks() {
   uint16_t n;
