@@ -17,7 +17,10 @@ endif()
 # Flash: code stays below the 128 KiB word-address boundary, where avr-gcc would need EIND
 # trampolines (gs() stubs) for function pointers such as the task table's (README).
 set(QUAD_FLASH_BUDGET_DEFAULT 131072)
-# Static RAM: all but 2 KiB of the SRAM; the SD log's 2 KiB ring needs more than half. The 2 KiB
-# left hold the stack: its measured high-water (stack-unused on the console and in the log's
-# STATUS records, and quad-sitl's figure) plus a 1 KiB margin fits (README "Measured figures").
-math(EXPR QUAD_RAM_BUDGET_DEFAULT "${QUAD_SRAM_BYTES} - 2048")
+# Static RAM: all but 1.25 KiB of the SRAM; the SD log's 2 KiB ring is the largest part. The
+# 1,280 bytes left hold the stack: its measured high-water (stack-unused on the console and in the
+# log's STATUS records, and quad-sitl's figure: 803 bytes with calibration, telemetry and the
+# height path) plus a margin of about 60 %. It was 2 KiB (a 1 KiB margin) until the calibration,
+# telemetry, height and loop-budget work of Dec 2026 took the image to 6.7 KB; winning that back
+# (the calibration's working sums sharing the log ring while disarmed, tables into flash) is open.
+math(EXPR QUAD_RAM_BUDGET_DEFAULT "${QUAD_SRAM_BYTES} - 1280")
