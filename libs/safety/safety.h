@@ -147,9 +147,9 @@ struct Observations {
   bool motor_output_ok;
   bool battery_ok;           // battery::Monitor::ok_to_arm()
   bool battery_critical;     // battery::Monitor::critical()
-  bool accel_calibrated;     // calibration::accel_ready()
-  bool esc_calibrated;       // calibration::esc_ready()
-  bool calibrating;          // calibration::Session::active()
+  bool accel_calibrated = false;  // calibration::accel_ready()
+  bool esc_calibrated = false;    // calibration::esc_ready()
+  bool calibrating = false;       // calibration::Session::active()
   bool height_valid = false; // altitude::VerticalEstimator::valid()
   bool touchdown = false;    // altitude::LandDetector::landed()
 };
