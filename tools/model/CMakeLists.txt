@@ -8,7 +8,7 @@ quad_host_library(quad_model
 target_compile_definitions(quad_model PUBLIC QUAD_MODEL_PARAMS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/params")
 
 # libs/control's own laws and libs/mixer bound to the closed-loop callables (not copies of them).
-quad_host_library(quad_model_laws SOURCES laws.cpp LIBS quad_model control_all_laws mixer)
+quad_host_library(quad_model_laws SOURCES laws.cpp predict.cpp LIBS quad_model control_all_laws mixer attitude)
 
-quad_tool(quad-model SOURCES main.cpp closed_loop_cmd.cpp
-  LIBS quad_model quad_model_laws quad_plot quad_cli_io nlohmann_json::nlohmann_json CLI11::CLI11)
+quad_tool(quad-model SOURCES main.cpp closed_loop_cmd.cpp predict_cmd.cpp
+  LIBS quad_model quad_model_laws quad_sysid chirp quad_plot quad_cli_io nlohmann_json::nlohmann_json CLI11::CLI11)

@@ -21,6 +21,7 @@
 
 #include "cli_common.h"
 #include "closed_loop_cmd.h"
+#include "predict_cmd.h"
 #include "laws.h"
 #include "linear.h"
 #include "model.h"
@@ -393,6 +394,22 @@ int main(int argc, char** argv) {
   cl->add_option("--law", cl_opt.law, "a law of libs/control/laws, or all (default: " + cli::active_law() + ", the firmware's)")
       ->check(CLI::IsMember(law_choices));
 
+  cli::PredictOptions pr_opt;
+  auto* pr = app.add_subcommand("predict", "the frequency response a flight chirp should measure: the firmware's sweep "
+                                           "through the closed loop with the estimator, estimated as quad-sysid does");
+  add_common(pr);
+  pr->add_option("--law", pr_opt.law, "a law of libs/control/laws (default: " + cli::active_law() + ")")
+      ->check(CLI::IsMember(cli::registered_laws()));
+  pr->add_option("--axis", pr_opt.axis, "roll, pitch or yaw")->check(CLI::IsMember({"roll", "pitch", "yaw"}))->capture_default_str();
+  pr->add_option("--w-min", pr_opt.w_min_rad_s, "sweep start, rad/s")->check(cli_io::above(0))->capture_default_str();
+  pr->add_option("--w-max", pr_opt.w_max_rad_s, "sweep end, rad/s")->check(cli_io::above(0))->capture_default_str();
+  pr->add_option("--sweep-s", pr_opt.sweep_s, "sweep length, s")->check(cli_io::within(5, 1000))->capture_default_str();
+  pr->add_option("--amplitude", pr_opt.amplitude, "rad (roll/pitch setpoint), rad/s (yaw) or U")->check(cli_io::above(0))->capture_default_str();
+  pr->add_flag("--virtual", pr_opt.virtual_command, "inject at U2..U4 (bare airframe) instead of the setpoint");
+  pr->add_flag("--ideal", pr_opt.ideal, "the law sees the true state (no estimator)");
+  pr->add_option("--compute-delay", pr_opt.compute_delay_s, "sensors read to ESC pulse, s")->check(cli_io::at_least(0))->capture_default_str();
+  pr->add_option("--csv", pr_opt.csv, "write the flown record (the log's column names) here");
+
   // A word that is no subcommand: say so (CLI11 would only say one is required).
   if (argc > 1 && argv[1][0] != '-') {
     bool known = false;
@@ -413,6 +430,7 @@ int main(int argc, char** argv) {
     else if (bench->parsed()) cmd_bench(common, bench_s, repeats);
     else if (lqr->parsed()) cli::cmd_lqr(common, lqr_opt);
     else if (cl->parsed()) cli::cmd_closedloop(common, cl_opt, lqr_opt);
+    else if (pr->parsed()) cli::cmd_predict(common, pr_opt);
     return 0;
   });
 }

@@ -4,6 +4,7 @@
 //   quad-sysid mimo --csv FILE --inputs A,B,C --outputs X,Y,... [--t0 T,T --t1 T,T] ...
 //   quad-sysid ss --model STRUCTURE.json --csv FILE [--inputs ... --outputs ...] ...
 //   quad-sysid structure [--params FILE|default]: the default hover structure (docs/sysid.md)
+//   quad-sysid report --csv FLIGHT.csv --out DIR: the whole flight against the model (docs/sysid.md)
 // Exit status (docs/tools.md): 0 done, 1 bad input (one line on stderr), 2 bad command line
 // (also an option value out of range), 3 fit refused (too little coherent data; the response
 // is still written). Outputs are written all-or-nothing (cli_io::Outputs).
@@ -16,6 +17,7 @@
 #include <CLI/CLI.hpp>
 
 #include "cli_io.h"
+#include "flight_report.h"
 #include "hover_structure.h"
 #include "params.h"
 #include "plot.h"
@@ -594,13 +596,33 @@ int main(int argc, char** argv) {
   stc->add_option("--params", params_path, "parameter set: default, paper-literal or a file")->capture_default_str();
   stc->add_option("--json", structure_out, "write it here (default: standard output)");
 
+  sysid::ReportOptions ro;
+  CLI::App* rep = app.add_subcommand("report", "the whole flight: every chirp and doublet segment identified and set "
+                                               "beside the model's prediction; figures and report.md in --out");
+  rep->add_option("--csv", ro.csv, "the flight log as CSV (quad-log csv LOG.BIN)")->required();
+  rep->add_option("--out", ro.out_dir, "output directory (created; report.md, report.json, PNGs)")->required();
+  rep->add_option("--json", ro.json, "also write the results as JSON here");
+  rep->add_option("--law", ro.law, "the control law flown (default: the firmware's)");
+  rep->add_option("--params", ro.params, "model parameters: default, paper-literal or a file")->capture_default_str();
+  rep->add_option("--compute-delay", ro.compute_delay_s, "sensors read to ESC pulse in the model, s (default 0.006)")
+      ->check(cli_io::at_least(0));
+  rep->add_option("--max-db", ro.match_db, "acceptance: |flight - prediction| magnitude, dB (default 2)")->check(cli_io::above(0));
+  rep->add_option("--max-deg", ro.match_deg, "acceptance: phase, deg (default 10)")->check(cli_io::above(0));
+  rep->add_option("--coherence-goal", ro.coherence_goal, "acceptance: mean coherence over the band (default 0.8)")
+      ->check(cli_io::within(0, 1));
+  rep->add_flag("--check", ro.check, "exit 3 when an axis misses the acceptance criterion");
+  bool no_plots = false;
+  rep->add_flag("--no-plots", no_plots, "skip the PNG figures");
+
   int code = 0;
   if (!cli_io::parse(app, argc, argv, "quad-sysid", &code)) return code;
+  ro.plots = !no_plots;
   return cli_io::run("quad-sysid", [&] {
     if (fit->parsed()) return run_fit(fc, num, den, delay, delay_max, wmin, wmax, fixes, windows, hold, coherence_min);
     if (mimo->parsed()) return run_mimo(mm);
     if (ss->parsed()) return run_ss(sm, structure_path, ss_coherence_min);
     if (stc->parsed()) return run_structure(params_path, structure_out);
+    if (rep->parsed()) return sysid::run_report(ro);
     return run_validate(vc, vm, model_path, vhold, trim);
   });
 }

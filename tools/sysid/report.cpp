@@ -44,24 +44,29 @@ nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::js
 // Unwrapped model phase on the response's grid, shifted by whole turns to sit on the measured
 // phase at the first fitted frequency.
 std::vector<double> model_phase(const FrequencyResponse& fr, const FitResult& fit) {
-  std::vector<double> ph(fr.w_rad_s.size());
-  double prev = 0;
-  for (size_t i = 0; i < ph.size(); ++i) {
-    double p = std::arg(fit.model.response(fr.w_rad_s[i])) * kDegPerRad;
-    if (i > 0) p += 360.0 * std::round((prev - p) / 360.0);
-    ph[i] = prev = p;
-  }
-  for (size_t i = 0; i < ph.size(); ++i) {
-    if (i < fit.used.size() && fit.used[i]) {
-      const double shift = 360.0 * std::round((fr.phase_deg[i] - ph[i]) / 360.0);
-      for (double& p : ph) p += shift;
-      break;
-    }
-  }
-  return ph;
+  size_t at = 0;
+  while (at < fit.used.size() && !fit.used[at]) ++at;
+  if (at >= fr.w_rad_s.size()) return unwrapped_phase_deg(fit.model, fr.w_rad_s, 0, fr.w_rad_s.size());
+  return unwrapped_phase_deg(fit.model, fr.w_rad_s, fr.phase_deg[at], at);
 }
 
 }  // namespace
+
+std::vector<double> unwrapped_phase_deg(const TransferFunction& model, const std::vector<double>& w_rad_s,
+                                        double near_deg, size_t at) {
+  std::vector<double> ph(w_rad_s.size());
+  double prev = 0;
+  for (size_t i = 0; i < ph.size(); ++i) {
+    double p = std::arg(model.response(w_rad_s[i])) * kDegPerRad;
+    if (i > 0) p += 360.0 * std::round((prev - p) / 360.0);
+    ph[i] = prev = p;
+  }
+  if (at < ph.size()) {
+    const double shift = 360.0 * std::round((near_deg - ph[at]) / 360.0);
+    for (double& p : ph) p += shift;
+  }
+  return ph;
+}
 
 std::string describe(const TransferFunction& m) {
   std::string s = "(" + poly_str(m.num) + ") / (" + poly_str(m.den) + ")";

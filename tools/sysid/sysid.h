@@ -245,7 +245,11 @@ nlohmann::json to_json(const Validation& v);
 // hand with just those keys). A key that a fit's JSON does not have is refused (a misspelt
 // "hold" must not be ignored).
 TransferFunction model_from_json(const nlohmann::json& j, InputHold* hold = nullptr);
-std::string describe(const TransferFunction& model);  // "2.305 s / (s^2 + 3.894 s + 3.967) e^(-0.197 s)"
+std::string describe(const TransferFunction& model);
+// The model's phase on w_rad_s (deg), unwrapped along it and shifted by whole turns so that the
+// value at index `at` is within 180 deg of near_deg (at >= size: no shift).
+std::vector<double> unwrapped_phase_deg(const TransferFunction& model, const std::vector<double>& w_rad_s,
+                                        double near_deg, size_t at);  // "2.305 s / (s^2 + 3.894 s + 3.967) e^(-0.197 s)"
 
 // PNG figures through gnuplot (tools/plot): Bode magnitude and phase with the model, and the
 // coherence with the 0.6 line; and a validation time history. Throw Error on failure.
