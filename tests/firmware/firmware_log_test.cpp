@@ -199,7 +199,7 @@ TEST(FirmwareLog, ChirpFlightLogIdentifiesTheRollResponse) {
   }
   std::cout << "at " << w[low] << " rad/s: " << mag[low] << " dB, " << ph[low] << " deg; at " << w[high]
             << " rad/s: " << mag[high] << " dB, " << ph[high] << " deg\n";
-  EXPECT_NEAR(mag[low].get<double>(), -1.0, 3.5);  // measured -2.7 dB (the cascade has no angle integrator)
+  EXPECT_NEAR(mag[low].get<double>(), -1.0, 3.5);  // measured -2.7 dB: the estimator pulls the angle towards the accelerometer's "level" (docs/sysid.md)
   EXPECT_GT(ph[low].get<double>(), -30.0);
   EXPECT_LT(ph[high].get<double>(), ph[low].get<double>() - 20.0);
 }

@@ -5,6 +5,7 @@
 //   quad-sysid ss --model STRUCTURE.json --csv FILE [--inputs ... --outputs ...] ...
 //   quad-sysid structure [--params FILE|default]: the default hover structure (docs/sysid.md)
 //   quad-sysid report --csv FLIGHT.csv --out DIR: the whole flight against the model (docs/sysid.md)
+//   quad-sysid track --track TRACK.csv --waypoints WP.csv --plot PNG: a mission's track
 // Exit status (docs/tools.md): 0 done, 1 bad input (one line on stderr), 2 bad command line
 // (also an option value out of range), 3 fit refused (too little coherent data; the response
 // is still written). Outputs are written all-or-nothing (cli_io::Outputs).
@@ -18,6 +19,7 @@
 
 #include "cli_io.h"
 #include "flight_report.h"
+#include "track_report.h"
 #include "hover_structure.h"
 #include "params.h"
 #include "plot.h"
@@ -614,6 +616,17 @@ int main(int argc, char** argv) {
   bool no_plots = false;
   rep->add_flag("--no-plots", no_plots, "skip the PNG figures");
 
+  sysid::TrackOptions to;
+  CLI::App* trk = app.add_subcommand("track", "a flown track against the mission's waypoints: closest approach, "
+                                              "reached or not, a north-east plot");
+  trk->add_option("--track", to.track, "track CSV: t_s, north_m, east_m (docs/sysid.md)")->required();
+  trk->add_option("--waypoints", to.waypoints, "waypoints CSV: north_m, east_m [, radius_m]")->required();
+  trk->add_option("--radius", to.default_radius_m, "acceptance radius where the file gives none, m (default 3)")
+      ->check(cli_io::above(0));
+  trk->add_option("--plot", to.plot, "write the PNG here");
+  trk->add_option("--json", to.json, "write the results as JSON here");
+  trk->add_flag("--check", to.check, "exit 3 when a waypoint was not reached");
+
   int code = 0;
   if (!cli_io::parse(app, argc, argv, "quad-sysid", &code)) return code;
   ro.plots = !no_plots;
@@ -623,6 +636,7 @@ int main(int argc, char** argv) {
     if (ss->parsed()) return run_ss(sm, structure_path, ss_coherence_min);
     if (stc->parsed()) return run_structure(params_path, structure_out);
     if (rep->parsed()) return sysid::run_report(ro);
+    if (trk->parsed()) return sysid::run_track(to);
     return run_validate(vc, vm, model_path, vhold, trim);
   });
 }

@@ -13,6 +13,7 @@
 #include <sys/wait.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <random>
@@ -315,6 +316,50 @@ TEST(Report, BadInputIsOneLineAndTheDocumentedExitCode) {
   one.add(fly(model::Params(), 0, sweep_signal(0, 20, 0.08)), 0, 1);
   one.write(dir() + "one.csv");
   expect_error("report --csv " + dir() + "one.csv --out " + dir() + "afile", "not a directory", 1);
+}
+
+}  // namespace
+
+namespace {
+
+// quad-sysid mimo, ss and structure from the command line (issue 19's leftover): the structure
+// round trip, the response matrix on two sweeps of the model's closed loop, and the errors.
+TEST(MultiInputCli, StructureMimoAndSsEndToEnd) {
+  const Outcome s = run("structure --json " + dir() + "hover.json");
+  ASSERT_EQ(s.status, 0) << s.err;
+  const nlohmann::json st = nlohmann::json::parse(slurp(dir() + "hover.json"));
+  EXPECT_EQ(st["states"].size(), 5u);
+  EXPECT_TRUE(st["parameters"].contains("Lp"));
+
+  const model::Params p;
+  LogBuilder log;
+  log.trim(1);
+  const double t0 = log.t;
+  log.add(fly(p, 0, sweep_signal(0, 40, 0.08)), 0, 1);
+  const double t1 = log.t;
+  log.add(fly(p, 1, sweep_signal(1, 40, 0.08)), 1, 1);
+  const double t2 = log.t;
+  log.trim(1);
+  log.add_noise(0.002, 3);
+  const std::string csv = dir() + "two.csv";
+  log.write(csv);
+  char win[128];
+  std::snprintf(win, sizeof win, " --t0 %.3f,%.3f --t1 %.3f,%.3f", t0 + 0.01, t1 + 0.01, t1, t2);
+  const Outcome m = run("mimo --csv " + csv + " --inputs roll_sp_rad,pitch_sp_rad --outputs roll_rad,pitch_rad" + win +
+                        " --json " + dir() + "frm.json");
+  ASSERT_EQ(m.status, 0) << m.out << m.err;
+  const nlohmann::json fr = nlohmann::json::parse(slurp(dir() + "frm.json"));
+  EXPECT_NE(fr.dump().find("roll_rad"), std::string::npos);
+  EXPECT_NE(m.out.find("roll_rad / roll_sp_rad"), std::string::npos) << m.out;
+
+  expect_error("mimo --csv " + csv + " --inputs roll_sp_rad --outputs roll_rad --t0 1,2 --t1 3", "--t0", 2);
+  expect_error("mimo --csv " + csv + " --inputs nosuch --outputs roll_rad", "nosuch", 1);
+  expect_error("mimo --csv " + csv + " --inputs roll_sp_rad,roll_sp_rad --outputs roll_rad", "twice", 2);
+  expect_error("ss --csv " + csv + " --model " + dir() + "missing.json", "missing.json", 1);
+  std::ofstream(dir() + "bad.json") << "{\"states\": [\"p\"]";
+  expect_error("ss --csv " + csv + " --model " + dir() + "bad.json", "not valid JSON", 1);
+  expect_error("ss --csv " + csv + " --model " + dir() + "hover.json --inputs a,b", "--inputs names 2 columns", 2);
+  expect_error("structure --params " + dir() + "nosuch.params", "nosuch.params", 1);
 }
 
 }  // namespace
