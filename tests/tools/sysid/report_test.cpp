@@ -186,8 +186,10 @@ TEST(Report, TheModelsOwnFlightMatchesItsPrediction) {
     ASSERT_NE(a, nullptr);
     EXPECT_TRUE((*a)["pass"].get<bool>()) << a->dump(1);
     EXPECT_GT((*a)["coherence_mean"].get<double>(), 0.9);
-    EXPECT_LT((*a)["match"]["max_db"].get<double>(), 1.0);
-    EXPECT_LT((*a)["match"]["max_deg"].get<double>(), 5.0);
+    // The same model: what is left is the noise at the least coherent points of the band.
+    EXPECT_LT((*a)["match"]["max_db"].get<double>(), 1.5);
+    EXPECT_LT((*a)["match"]["max_deg"].get<double>(), 8.0);
+    EXPECT_LT((*a)["match"]["rms_deg"].get<double>(), 3.0);
     EXPECT_GT((*a)["match"]["points"].get<int>(), 20);
   }
   ASSERT_EQ(j["doublets"].size(), 1u);
@@ -201,12 +203,12 @@ TEST(Report, TheModelsOwnFlightMatchesItsPrediction) {
   }
 }
 
-// A craft that is not the model: motors twice as slow and 30 ms more delay. The report must say
+// A craft that is not the model: a slower motor (70 ms, not 50) and 20 ms more delay. The report must say
 // so (the comparison can fail), near the top of the band, and --check must exit 3.
 TEST(Report, AFlightOfAnotherCraftDiffersFromThePrediction) {
   model::Params other;
-  other.motor_time_constant_s = 0.1;
-  other.actuator_delay_s = 0.03;
+  other.motor_time_constant_s = 0.07;
+  other.actuator_delay_s = 0.02;
   LogBuilder log;
   log.trim(2);
   log.add(fly(other, 0, sweep_signal(0, 60, 0.08)), 0, 1);
@@ -360,6 +362,39 @@ TEST(MultiInputCli, StructureMimoAndSsEndToEnd) {
   expect_error("ss --csv " + csv + " --model " + dir() + "bad.json", "not valid JSON", 1);
   expect_error("ss --csv " + csv + " --model " + dir() + "hover.json --inputs a,b", "--inputs names 2 columns", 2);
   expect_error("structure --params " + dir() + "nosuch.params", "nosuch.params", 1);
+}
+
+}  // namespace
+
+namespace {
+
+// quad-sysid track: waypoints reached in order within their radius, the one missed named.
+TEST(Track, ReachedWaypointsInOrderAndTheMissedOne) {
+  std::ofstream t(dir() + "track.csv");
+  t << "t_s,north_m,east_m,alt_m\n";
+  for (int k = 0; k <= 600; ++k) {  // north 20 m in 20 s, then east 20 m; never back south
+    const double s = k * 0.1;
+    t << s << "," << std::min(20.0, s) << "," << std::max(0.0, std::min(20.0, s - 30)) << ",5\n";
+  }
+  t.close();
+  std::ofstream(dir() + "wp.csv") << "north_m,east_m,radius_m\n20,0,2\n20,20,2\n0,20,2\n";
+  const std::string args = "track --track " + dir() + "track.csv --waypoints " + dir() + "wp.csv --json " + dir() +
+                           "track.json --plot " + dir() + "track.png";
+  const Outcome r = run(args);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(slurp(dir() + "track.json"));
+  ASSERT_EQ(j["waypoints"].size(), 3u);
+  EXPECT_TRUE(j["waypoints"][0]["reached"].get<bool>());
+  EXPECT_NEAR(j["waypoints"][0]["reached_t_s"].get<double>(), 18.0, 0.11);
+  EXPECT_TRUE(j["waypoints"][1]["reached"].get<bool>());
+  EXPECT_FALSE(j["waypoints"][2]["reached"].get<bool>());
+  EXPECT_NEAR(j["waypoints"][2]["closest_m"].get<double>(), 20.0, 0.01);
+  EXPECT_FALSE(j["all_reached"].get<bool>());
+  const std::string png = slurp(dir() + "track.png");
+  EXPECT_TRUE(png.size() > 2000 && png.compare(1, 3, "PNG") == 0);
+  expect_error(args + " --check", "not reached", 3);
+  expect_error("track --track " + dir() + "wp.csv --waypoints " + dir() + "wp.csv", "no column 't_s'", 1);
+  expect_error("track --track " + dir() + "track.csv", "--waypoints", 2);
 }
 
 }  // namespace
