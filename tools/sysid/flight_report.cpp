@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "cli_io.h"
+#include "cli_text.h"
 #include "laws.h"
 #include "params.h"
 #include "plot.h"
@@ -43,14 +44,6 @@ struct Span {
   double t0 = 0, t1 = 0;
 };
 
-std::string f(double v, int precision = 4) {
-  if (!std::isfinite(v)) return "-";
-  std::ostringstream s;
-  s.precision(precision);
-  s << v;
-  return s.str();
-}
-std::string pad(const std::string& s, size_t w) { return s.size() >= w ? s + " " : s + std::string(w - s.size(), ' '); }
 double wrap180(double d) { return d - 360.0 * std::round(d / 360.0); }
 
 int mode_of(const std::vector<double>& c, size_t a, size_t b) {
@@ -446,13 +439,7 @@ int run_report(const ReportOptions& o) {
     throw cli_io::CommandLineError("--law " + cli_io::excerpt(ms.law_name) + ": not a registered law (" + all + ")");
   }
   ms.mix = cli::mixer_as_flown();
-  {
-    std::string err;
-    const std::string path = o.params.find('/') == std::string::npos && o.params.find('.') == std::string::npos
-                                 ? std::string(QUAD_MODEL_PARAMS_DIR) + "/" + o.params + ".params"
-                                 : o.params;
-    if (!model::load_params(path, model::Params(), &ms.params, &err)) throw cli_io::BadInput(err);
-  }
+  ms.params = load_model_params(o.params);
   std::string note;
   const Table t = read_csv(o.csv, &note);
   if (!note.empty()) std::cerr << "quad-sysid: note: " << note << "\n";

@@ -18,6 +18,7 @@
 #include <CLI/CLI.hpp>
 
 #include "cli_io.h"
+#include "cli_text.h"
 #include "flight_report.h"
 #include "track_report.h"
 #include "hover_structure.h"
@@ -87,15 +88,8 @@ CLI::Validator hold_name() {
       "zoh|sampled");
 }
 
-std::string f(double v, int precision = 4) {
-  if (!std::isfinite(v)) return "-";
-  std::ostringstream s;
-  s.precision(precision);
-  s << v;
-  return s.str();
-}
-
-std::string pad(const std::string& s, size_t w) { return s.size() >= w ? s + " " : s + std::string(w - s.size(), ' '); }
+using sysid::f;
+using sysid::pad;
 
 void print_segment(const Common& c, const sysid::Segment& seg) {
   std::cout << "log " << c.csv << ": " << c.input << " -> " << c.output << ", " << seg.t_s.size() << " samples, "
@@ -445,17 +439,7 @@ int run_validate_ss(Multi m, const sysid::StateSpaceStructure& st, double trim) 
 }
 
 int run_structure(const std::string& params_path, const std::string& json_out) {
-  model::Params p;
-  if (params_path != "default") {
-    std::string err;
-    const std::string path = params_path.find('/') == std::string::npos && params_path.find('.') == std::string::npos
-                                 ? std::string(QUAD_MODEL_PARAMS_DIR) + "/" + params_path + ".params"
-                                 : params_path;
-    if (!model::load_params(path, model::Params(), &p, &err)) throw cli_io::BadInput(err);
-  } else {
-    std::string err;
-    model::load_params(std::string(QUAD_MODEL_PARAMS_DIR) + "/default.params", model::Params(), &p, &err);
-  }
+  const model::Params p = sysid::load_model_params(params_path);
   sysid::StateSpaceStructure s;
   try {
     s = sysid::hover_structure(p);

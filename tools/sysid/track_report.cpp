@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_io.h"
+#include "cli_text.h"
 #include "plot.h"
 #include "sysid.h"
 
@@ -22,13 +23,6 @@ const std::vector<double>& column(const Table& t, const char* name) {
     }
   }
   return t.columns[c];
-}
-
-std::string f(double v) {
-  std::ostringstream s;
-  s.precision(4);
-  s << v;
-  return s.str();
 }
 
 }  // namespace
