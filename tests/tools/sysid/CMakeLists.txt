@@ -39,18 +39,16 @@ add_dependencies(sysid_report_test quad-sysid)
 # The main job's pipeline on the simulated board (tools/demo's steps): a blank card, the image
 # flown by quad-sitl, the log off the card, quad-sysid report --check with a coarse tolerance.
 # Label sitl: it needs the AVR image, and takes ~12 s of CPU (100 simulated seconds).
-if(TARGET quad-sitl)
-  find_program(QUAD_MKFS_VFAT mkfs.vfat PATHS /usr/sbin /sbin)
-  # The image quad-sitl flies (the cache variable of tests/tools/sitl, set there too).
-  set(_report_elf "${CMAKE_BINARY_DIR}/../avr/firmware/quadfc.elf")
-  if(QUAD_AVR_IMAGE)
-    set(_report_elf "${QUAD_AVR_IMAGE}")
-  endif()
-  add_test(NAME sysid.report_pipeline
-           COMMAND ${CMAKE_COMMAND} -DSITL=$<TARGET_FILE:quad-sitl> -DLOG=$<TARGET_FILE:quad-log>
-                   -DSYSID=$<TARGET_FILE:quad-sysid> -DELF=${_report_elf} -DMKFS=${QUAD_MKFS_VFAT}
-                   -DSCENARIO=${CMAKE_CURRENT_SOURCE_DIR}/flight_roll_chirp.txt
-                   -DWORK=${CMAKE_CURRENT_BINARY_DIR}/report_pipeline -DAXES=roll
-                   -P ${CMAKE_CURRENT_SOURCE_DIR}/report_pipeline_check.cmake)
-  set_tests_properties(sysid.report_pipeline PROPERTIES LABELS sitl TIMEOUT 600)
+find_program(QUAD_MKFS_VFAT mkfs.vfat PATHS /usr/sbin /sbin)
+# The image quad-sitl flies (the cache variable of tests/tools/sitl, set there too).
+set(_report_elf "${CMAKE_BINARY_DIR}/../avr/firmware/quadfc.elf")
+if(QUAD_AVR_IMAGE)
+  set(_report_elf "${QUAD_AVR_IMAGE}")
 endif()
+add_test(NAME sysid.report_pipeline
+         COMMAND ${CMAKE_COMMAND} -DSITL=$<TARGET_FILE:quad-sitl> -DLOG=$<TARGET_FILE:quad-log>
+                 -DSYSID=$<TARGET_FILE:quad-sysid> -DELF=${_report_elf} -DMKFS=${QUAD_MKFS_VFAT}
+                 -DSCENARIO=${CMAKE_CURRENT_SOURCE_DIR}/flight_roll_chirp.txt
+                 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/report_pipeline -DAXES=roll
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/report_pipeline_check.cmake)
+set_tests_properties(sysid.report_pipeline PROPERTIES LABELS sitl TIMEOUT 600)
