@@ -479,8 +479,16 @@ int run_report(const ReportOptions& o) {
     AxisResult r;
     r.axis = &a;
     r.span = s;
-    const Segment seg = segment_of(t, time, s, a.setpoint, a.output, true);
-    const Segment script = segment_of(t, time, s, "script", a.setpoint, false);
+    Segment seg, script;
+    try {
+      seg = segment_of(t, time, s, a.setpoint, a.output, true);
+      script = segment_of(t, time, s, "script", a.setpoint, false);
+    } catch (const Error& e) {
+      // One unusable segment (a chirp cut short, a constant input) does not sink the flight.
+      r.note = std::string("segment skipped: ") + e.what();
+      axes.push_back(std::move(r));
+      continue;
+    }
     FrequencyResponseOptions fo;
     r.fr = estimate_frequency_response(seg.input, seg.output, seg.dt_s, fo);
     fo.windows_s = r.fr.windows_s;
@@ -522,8 +530,14 @@ int run_report(const ReportOptions& o) {
     DoubletResult d;
     d.axis = &a;
     d.span = s;
-    const Segment seg = segment_of(t, time, s, a.setpoint, a.output, false);
-    const Segment script = segment_of(t, time, s, "script", a.setpoint, false);
+    Segment seg, script;
+    try {
+      seg = segment_of(t, time, s, a.setpoint, a.output, false);
+      script = segment_of(t, time, s, "script", a.setpoint, false);
+    } catch (const Error& e) {
+      std::cout << "doublet " << a.name << " " << f(s.t0, 5) << "-" << f(s.t1, 5) << " s skipped: " << e.what() << "\n";
+      continue;
+    }
     for (const AxisResult& r : axes) {
       if (r.axis == &a && r.analysed) {
         d.identified = validate(r.fits[r.best].model, seg, InputHold::kZeroOrder);

@@ -398,3 +398,28 @@ TEST(Track, ReachedWaypointsInOrderAndTheMissedOne) {
 }
 
 }  // namespace
+
+namespace {
+
+// A chirp cut short (the pilot flipped channel 5 back after 0.3 s) is listed and skipped with the
+// reason; the full chirp after it is still identified.
+TEST(Report, ASegmentTooShortIsSkippedNotFatal) {
+  const model::Params p;
+  LogBuilder log;
+  log.trim(1);
+  log.add(fly(p, 0, std::vector<double>(sweep_signal(0, 20, 0.08).begin() + 300, sweep_signal(0, 20, 0.08).begin() + 330)), 0, 1);
+  log.trim(1);
+  log.add(fly(p, 0, sweep_signal(0, 30, 0.08)), 0, 1);
+  log.trim(1);
+  const std::string csv = dir() + "short.csv", out = dir() + "short";
+  log.write(csv);
+  const Outcome r = run("report --csv " + csv + " --out " + out + " --no-plots");
+  ASSERT_EQ(r.status, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("segment skipped: "), std::string::npos) << r.out;
+  const nlohmann::json j = report_json(out);
+  ASSERT_EQ(j["axes"].size(), 2u);
+  EXPECT_FALSE(j["axes"][0]["analysed"].get<bool>());
+  EXPECT_TRUE(j["axes"][1]["analysed"].get<bool>());
+}
+
+}  // namespace
