@@ -407,7 +407,8 @@ TEST(Report, ASegmentTooShortIsSkippedNotFatal) {
   const model::Params p;
   LogBuilder log;
   log.trim(1);
-  log.add(fly(p, 0, std::vector<double>(sweep_signal(0, 20, 0.08).begin() + 300, sweep_signal(0, 20, 0.08).begin() + 330)), 0, 1);
+  const std::vector<double> sweep = sweep_signal(0, 20, 0.08);
+  log.add(fly(p, 0, std::vector<double>(sweep.begin() + 300, sweep.begin() + 330)), 0, 1);
   log.trim(1);
   log.add(fly(p, 0, sweep_signal(0, 30, 0.08)), 0, 1);
   log.trim(1);
