@@ -37,6 +37,11 @@ model_cli(bad_input_kind 2 ARGS linearize --input torque ERR "--input must be pu
 model_cli(trim_holds 0 ARGS trim --hold-s 5 OUT "max position drift")
 model_cli(compare_paper 0 ARGS compare-paper OUT "A(w,phi): paper -9.81")
 model_cli(paper_literal 0 ARGS params --params paper-literal OUT "hover rotor speed        = 99.0 rad/s")
+# predict: the firmware's sweep through the closed loop with the estimator (docs/sysid.md).
+model_cli(predict_runs 0 ARGS predict --axis pitch --sweep-s 30 OUT "pitch_rad / pitch_sp_rad:")
+model_cli(predict_bad_axis 2 ARGS predict --axis roll2 ERR "--axis")
+model_cli(predict_band 2 ARGS predict --w-min 5 --w-max 1 ERR "--w-max must be above --w-min")
+model_cli(predict_delay 2 ARGS predict --compute-delay 0.02 ERR "--compute-delay")
 
 # The benchmark prints how many times faster than real time the model runs at 1 kHz.
 add_test(NAME model_bench COMMAND quad-model bench --seconds 60 --repeat 3)
