@@ -4,6 +4,8 @@
 //   quad-sysid mimo --csv FILE --inputs A,B,C --outputs X,Y,... [--t0 T,T --t1 T,T] ...
 //   quad-sysid ss --model STRUCTURE.json --csv FILE [--inputs ... --outputs ...] ...
 //   quad-sysid structure [--params FILE|default]: the default hover structure (docs/sysid.md)
+//   quad-sysid report --csv FLIGHT.csv --out DIR: the whole flight against the model (docs/sysid.md)
+//   quad-sysid track --track TRACK.csv --waypoints WP.csv --plot PNG: a mission's track
 // Exit status (docs/tools.md): 0 done, 1 bad input (one line on stderr), 2 bad command line
 // (also an option value out of range), 3 fit refused (too little coherent data; the response
 // is still written). Outputs are written all-or-nothing (cli_io::Outputs).
@@ -16,6 +18,9 @@
 #include <CLI/CLI.hpp>
 
 #include "cli_io.h"
+#include "cli_text.h"
+#include "flight_report.h"
+#include "track_report.h"
 #include "hover_structure.h"
 #include "params.h"
 #include "plot.h"
@@ -83,15 +88,8 @@ CLI::Validator hold_name() {
       "zoh|sampled");
 }
 
-std::string f(double v, int precision = 4) {
-  if (!std::isfinite(v)) return "-";
-  std::ostringstream s;
-  s.precision(precision);
-  s << v;
-  return s.str();
-}
-
-std::string pad(const std::string& s, size_t w) { return s.size() >= w ? s + " " : s + std::string(w - s.size(), ' '); }
+using sysid::f;
+using sysid::pad;
 
 void print_segment(const Common& c, const sysid::Segment& seg) {
   std::cout << "log " << c.csv << ": " << c.input << " -> " << c.output << ", " << seg.t_s.size() << " samples, "
@@ -441,17 +439,7 @@ int run_validate_ss(Multi m, const sysid::StateSpaceStructure& st, double trim) 
 }
 
 int run_structure(const std::string& params_path, const std::string& json_out) {
-  model::Params p;
-  if (params_path != "default") {
-    std::string err;
-    const std::string path = params_path.find('/') == std::string::npos && params_path.find('.') == std::string::npos
-                                 ? std::string(QUAD_MODEL_PARAMS_DIR) + "/" + params_path + ".params"
-                                 : params_path;
-    if (!model::load_params(path, model::Params(), &p, &err)) throw cli_io::BadInput(err);
-  } else {
-    std::string err;
-    model::load_params(std::string(QUAD_MODEL_PARAMS_DIR) + "/default.params", model::Params(), &p, &err);
-  }
+  const model::Params p = sysid::load_model_params(params_path);
   sysid::StateSpaceStructure s;
   try {
     s = sysid::hover_structure(p);
@@ -594,13 +582,45 @@ int main(int argc, char** argv) {
   stc->add_option("--params", params_path, "parameter set: default, paper-literal or a file")->capture_default_str();
   stc->add_option("--json", structure_out, "write it here (default: standard output)");
 
+  sysid::ReportOptions ro;
+  CLI::App* rep = app.add_subcommand("report", "the whole flight: every chirp and doublet segment identified and set "
+                                               "beside the model's prediction; figures and report.md in --out");
+  rep->add_option("--csv", ro.csv, "the flight log as CSV (quad-log csv LOG.BIN)")->required();
+  rep->add_option("--out", ro.out_dir, "output directory (created; report.md, report.json, PNGs)")->required();
+  rep->add_option("--json", ro.json, "also write the results as JSON here");
+  rep->add_option("--law", ro.law, "the control law flown (default: the firmware's)");
+  rep->add_option("--params", ro.params, "model parameters: default, paper-literal or a file")->capture_default_str();
+  rep->add_option("--compute-delay", ro.compute_delay_s, "sensors read to ESC pulse in the model, s (default 0.006)")
+      ->check(cli_io::at_least(0));
+  rep->add_option("--max-db", ro.match_db, "acceptance: |flight - prediction| magnitude, dB (default 2)")->check(cli_io::above(0));
+  rep->add_option("--max-deg", ro.match_deg, "acceptance: phase, deg (default 10)")->check(cli_io::above(0));
+  rep->add_option("--coherence-goal", ro.coherence_goal, "acceptance: mean coherence over the band (default 0.8)")
+      ->check(cli_io::within(0, 1));
+  rep->add_flag("--check", ro.check, "exit 3 when an axis misses the acceptance criterion");
+  bool no_plots = false;
+  rep->add_flag("--no-plots", no_plots, "skip the PNG figures");
+
+  sysid::TrackOptions to;
+  CLI::App* trk = app.add_subcommand("track", "a flown track against the mission's waypoints: closest approach, "
+                                              "reached or not, a north-east plot");
+  trk->add_option("--track", to.track, "track CSV: t_s, north_m, east_m (docs/sysid.md)")->required();
+  trk->add_option("--waypoints", to.waypoints, "waypoints CSV: north_m, east_m [, radius_m]")->required();
+  trk->add_option("--radius", to.default_radius_m, "acceptance radius where the file gives none, m (default 3)")
+      ->check(cli_io::above(0));
+  trk->add_option("--plot", to.plot, "write the PNG here");
+  trk->add_option("--json", to.json, "write the results as JSON here");
+  trk->add_flag("--check", to.check, "exit 3 when a waypoint was not reached");
+
   int code = 0;
   if (!cli_io::parse(app, argc, argv, "quad-sysid", &code)) return code;
+  ro.plots = !no_plots;
   return cli_io::run("quad-sysid", [&] {
     if (fit->parsed()) return run_fit(fc, num, den, delay, delay_max, wmin, wmax, fixes, windows, hold, coherence_min);
     if (mimo->parsed()) return run_mimo(mm);
     if (ss->parsed()) return run_ss(sm, structure_path, ss_coherence_min);
     if (stc->parsed()) return run_structure(params_path, structure_out);
+    if (rep->parsed()) return sysid::run_report(ro);
+    if (trk->parsed()) return sysid::run_track(to);
     return run_validate(vc, vm, model_path, vhold, trim);
   });
 }
