@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 cmake_minimum_required(VERSION 3.25)
 project(quadfc VERSION 0.1.0 DESCRIPTION "Arduino Mega 2560 quadcopter testbed" LANGUAGES C CXX)
 

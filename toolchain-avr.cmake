@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # Cross toolchain for the Arduino Mega 2560 (cmake/QuadBoard.cmake) with Debian's gcc-avr 5.4 and
 # avr-libc 2.0. Used by the `avr` preset; the host preset uses the native compiler.
 set(CMAKE_SYSTEM_NAME Generic)

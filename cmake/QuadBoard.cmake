@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # The board, in one place: the Arduino Mega 2560 (ATmega2560 datasheet: 256 KiB flash, 8 KiB
 # internal SRAM, 4 KiB EEPROM; the Mega's 16 MHz crystal). Read by toolchain-avr.cmake (the
 # -mmcu flag) and by the top-level CMakeLists.txt, which hands every value to the code of both

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # Helpers shared by every CMakeLists.txt in the tree.
 
 # Warnings for code that runs on the target (hal, libs, firmware), on both builds. On the host

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # Reads the section sizes of the firmware ELF, prints the flash and static-RAM figures, writes
 # them to REPORT, and fails over budget or when the heap allocator got linked in.
 # Inputs: ELF AVR_SIZE AVR_NM FLASH_BUDGET RAM_BUDGET SRAM_BYTES (the part's, cmake/QuadBoard.cmake) REPORT

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # cmake -DTOOL=<exe> -DARG=<argument> [-DNAME=<tool name>] -P expect-one-line-error.cmake
 # Runs TOOL with ARG and checks what a bad input must give: a non-zero exit and exactly one line
 # on stderr, starting "<name>: ", and no crash (a signal shows as a non-numeric result).

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # The firmware. On the AVR: the image quadfc.elf, .hex, .map and a size report that fails the
 # build over budget, the flash target, and the benchmark image. On the host: the same bring-up,
 # loop and wiring as a library (firmware_app) over the host HAL, for the end-to-end tests.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // app.cpp - bring-up and the timer-driven main loop over the task table. No algorithm lives
 // here: configuration is in config.h, the wiring in flight.cpp, behaviour in libs/.
 #include <stdint.h>
@@ -61,15 +62,15 @@ const char kNameReportLoop[] PROGMEM = "report-loop";
 const char kNameReportLog[] PROGMEM = "report-log";
 const sched::TaskSpec kTasks[] = {
     {flight::sensors_task, config::kLoopHz, 3500, kNameSensors},  // 2,659 us worst: bursts read before the tick
-    {flight::radio_task, config::kLoopHz, 700, kNameRadio},  // 479 us worst: edges decoded here
+    {flight::radio_task, config::kLoopHz, 700, kNameRadio},       // 479 us worst: edges decoded here
     {flight::control_task, config::kLoopHz, 2500, kNameControl},
     {flight::gps_task, config::kLoopHz, 1500, kNameGps},
     // After the flight tasks, so the row holds this iteration's values; a slice of SPI per run.
     {log_task::run, config::kLogHz, 3000, kNameLog},  // 2,583 us worst in quad-sitl with a card
     {flight::nav_task, config::kNavHz, 3000, kNameNav},
     {flight::led_task, 10, 100, kNameLed},
-    {flight::battery_task, config::kBatteryHz, 300, kNameBattery},  // 213 us worst in quad-sitl
-    {telemetry_task::run, config::kLoopHz, 1000, kNameTelemetry},  // MAVLink on USART1
+    {flight::battery_task, config::kBatteryHz, 300, kNameBattery},        // 213 us worst in quad-sitl
+    {telemetry_task::run, config::kLoopHz, 1000, kNameTelemetry},         // MAVLink on USART1
     {flight::calibration_task, config::kLoopHz, 1000, kNameCalibration},  // console, gestures, EEPROM
     // Three lines on consecutive ticks (the scheduler staggers equal rates by table position), so
     // each fits the console's 128-byte ring.
@@ -81,7 +82,7 @@ const sched::TaskSpec kTasks[] = {
 sched::TaskStats g_task_stats[sizeof(kTasks) / sizeof(kTasks[0])];
 
 uint32_t g_now_ms = 0;
-uint16_t g_now_sub_ms_us = 0;  // the part of a millisecond g_now_ms has not counted yet
+uint16_t g_now_sub_ms_us = 0;                      // the part of a millisecond g_now_ms has not counted yet
 sched::LoopHealth g_loop_health(config::kLoopHz);  // healthy after a clean second
 
 // reset= is what the reset record and MCUSR together say (flight::recall_reset()); mcusr= is the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // app.h - the firmware as two calls, so the same code runs on the board (main.cpp) and in a
 // host test against the host HAL (tests/firmware/firmware_app_test.cpp).
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // cal_console.h - what the field calibration says on the console (USART0): the EEPROM at start-
 // up, each procedure's progress and results (calibration::Event), and "cal show".
 #pragma once

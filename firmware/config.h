@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // config.h - every pin, port, rate, gain choice, calibration and buffer size of the firmware, in
 // one place. Library defaults apply where nothing is said here; the control law's gains are in
 // its own folder (libs/control/laws/<law>/), chosen by the one line in libs/control/CMakeLists.txt.
@@ -15,14 +16,14 @@
 #include "hal/board.h"
 #include "hal/clock.h"
 #include "hal/gpio.h"
+#include "hal/progmem.h"
 #include "hal/system.h"
 #include "hal/uart.h"
 #include "imu.h"
-#include "mixer.h"
 #include "logger.h"
+#include "mixer.h"
 #include "nav.h"
 #include "programme.h"
-#include "hal/progmem.h"
 #include "receiver.h"
 #include "safety.h"
 #include "stick_mapping.h"
@@ -51,9 +52,10 @@ constexpr uint16_t kLoopPeriodTicks = (uint16_t)(kTimerTickHz / kLoopHz);
 // The IMU's queued reads (accelerometer, gyro, compass: ~30 bytes, 0.75 ms at 400 kHz) go on the
 // bus this long before each tick, run by the TWI interrupt, so the sensors task finds them done.
 constexpr uint16_t kSensorPrefetch_us = 1000;
-static_assert(kSensorPrefetch_us < kLoopPeriod_us / 2, "the prefetch must start after the iteration's own sensor reads");
-constexpr uint16_t kNavHz = 10;     // the navigator costs ~27k cycles: 10 Hz, not 100
-constexpr uint16_t kReportHz = 1;   // one console status line a second
+static_assert(kSensorPrefetch_us < kLoopPeriod_us / 2,
+              "the prefetch must start after the iteration's own sensor reads");
+constexpr uint16_t kNavHz = 10;    // the navigator costs ~27k cycles: 10 Hz, not 100
+constexpr uint16_t kReportHz = 1;  // one console status line a second
 // The watchdog must outlast the slowest legitimate iteration but catch a hung loop quickly. It
 // runs in interrupt-and-reset mode (hal/system.h): the interrupt marks the reset as a watchdog
 // reset after 120 ms, the reset follows after 240 ms, and the craft comes back armed from the
@@ -77,7 +79,7 @@ constexpr hal::uart::Port kTelemetryPort = hal::uart::Port::kUsart1;
 // The XBee Pro 900 ships at 9600; 57600 is the ground stations' usual rate. The streams are
 // planned from this value (telemetry::StreamScheduler), so a slower radio only slows them.
 constexpr uint32_t kTelemetryBaud = 57600;
-constexpr uint8_t kTelemetryRxBytes = 64;   // 57.6 bytes arrive per loop at 57600
+constexpr uint8_t kTelemetryRxBytes = 64;  // 57.6 bytes arrive per loop at 57600
 // One frame goes out per iteration at most, and 57600 baud drains 57.6 bytes per iteration, so
 // a ring holding the longest streamed frame (SYS_STATUS, 55) suffices; RAM is the scarce part.
 constexpr uint8_t kTelemetryTxBytes = 64;
@@ -88,9 +90,9 @@ static_assert(kLoopHz % kTelemetryNoticeHz == 0, "the notice rate divides the lo
 
 // ---- GPS (USART2, GlobalSat EM-406a, NMEA 0183) ----------------------------------------------
 constexpr hal::uart::Port kGpsPort = hal::uart::Port::kUsart2;
-constexpr uint32_t kGpsBaud = 4800;   // 480 bytes/s (the paper's "4800 bytes/s" is baud)
-constexpr uint8_t kGpsRxBytes = 64;   // 4.8 bytes arrive per loop; 64 ride out a 130 ms stall
-constexpr uint8_t kGpsTxBytes = 2;    // nothing is sent to the receiver
+constexpr uint32_t kGpsBaud = 4800;       // 480 bytes/s (the paper's "4800 bytes/s" is baud)
+constexpr uint8_t kGpsRxBytes = 64;       // 4.8 bytes arrive per loop; 64 ride out a 130 ms stall
+constexpr uint8_t kGpsTxBytes = 2;        // nothing is sent to the receiver
 constexpr uint8_t kGpsBytesPerLoop = 32;  // bound on parser work per iteration
 constexpr uint16_t kGpsStale_ms = 2000;   // a fix older than this is no position
 // Starting a mission needs a 3D fix, HDOP <= 2.0 and 6 satellites, all younger than kGpsStale_ms
@@ -115,11 +117,11 @@ constexpr hal::gpio::Pin kLedPin = {hal::gpio::Port::B, 7};
 // (constexpr, so the static_asserts below see the calibration; not a constexpr object, which
 // avr-gcc would keep a copy of in SRAM.)
 constexpr stick_mapping::Config stick_config() { return stick_mapping::Config(); }
-constexpr uint16_t kRxMinValid_us = 900;      // pulses outside 900..2100 us are no pulses
+constexpr uint16_t kRxMinValid_us = 900;  // pulses outside 900..2100 us are no pulses
 constexpr uint16_t kRxMaxValid_us = 2100;
-constexpr uint16_t kRxHold_ms = 300;          // a channel holds its last good value this long
-constexpr uint16_t kRxLinkTimeout_ms = 200;   // no good stick pulse for this long: link lost
-constexpr uint16_t kRxFramePeriod_ms = 22;    // the AR6255's frame
+constexpr uint16_t kRxHold_ms = 300;         // a channel holds its last good value this long
+constexpr uint16_t kRxLinkTimeout_ms = 200;  // no good stick pulse for this long: link lost
+constexpr uint16_t kRxFramePeriod_ms = 22;   // the AR6255's frame
 // A throttle pulse below this is the receiver's own failsafe (ArduPilot FS_THR_VALUE 975 us);
 // this many in a row are link loss at once.
 constexpr uint16_t kThrottleFailsafe_us = 975;
@@ -173,8 +175,7 @@ static_assert(kKillDebounceFrames * kRxFramePeriod_ms < kRxLinkTimeout_ms,
 static_assert(kRxMinValid_us < kSwitchLow_us && kSwitchLow_us < kSwitchHigh_us && kSwitchHigh_us < kRxMaxValid_us,
               "switch thresholds must lie inside the valid pulse range with a dead band between them");
 static_assert(kTumbleTilt_rad > kArmMaxTilt_rad, "a craft level enough to arm must not count as tumbling");
-static_assert(kTumbleTilt_rad > 45.0f * 3.14159265f / 180.0f,
-              "full stick (45 deg) must not look like a tumble");
+static_assert(kTumbleTilt_rad > 45.0f * 3.14159265f / 180.0f, "full stick (45 deg) must not look like a tumble");
 
 // ---- IMU (GY-80 on I2C) -----------------------------------------------------------------------
 // Orientation: arrow forward, parts up. The output data rates follow the loop, so every
@@ -183,8 +184,9 @@ constexpr uint8_t kMagMaxHz = 50;  // the compass's fetch rate (HMC5883L continu
 static_assert(kLoopHz <= 400, "the IMU rates below go up to a 400 Hz loop");
 inline imu::Config imu_config() {
   imu::Config c;
-  c.accel.rate = kLoopHz <= 100 ? imu::Adxl345::Rate::k100Hz
-                 : kLoopHz <= 200 ? imu::Adxl345::Rate::k200Hz : imu::Adxl345::Rate::k400Hz;
+  c.accel.rate = kLoopHz <= 100   ? imu::Adxl345::Rate::k100Hz
+                 : kLoopHz <= 200 ? imu::Adxl345::Rate::k200Hz
+                                  : imu::Adxl345::Rate::k400Hz;
   c.gyro.rate = kLoopHz <= 200 ? imu::L3g4200d::RateBandwidth::k200Hz_25Hz : imu::L3g4200d::RateBandwidth::k400Hz_25Hz;
   c.mag_every = (uint8_t)(kLoopHz / kMagMaxHz > 0 ? kLoopHz / kMagMaxHz : 1);
   return c;
@@ -225,8 +227,8 @@ static_assert(kLandSpeed_m_s > 0.1f && kLandSpeed_m_s <= kPilotSpeedDown_m_s, "a
 // ---- safety ------------------------------------------------------------------------------------
 constexpr uint16_t kFailsafeHold_ms = 1000;
 constexpr uint16_t kFailsafeDescend_ms = 20000;
-constexpr uint16_t kTumble_ms = 1000;     // Crazyflie's supervisor
-constexpr uint16_t kLanded_ms = 5000;     // Betaflight auto_disarm_delay (ArduCopter DISARM_DELAY: 10 s)
+constexpr uint16_t kTumble_ms = 1000;  // Crazyflie's supervisor
+constexpr uint16_t kLanded_ms = 5000;  // Betaflight auto_disarm_delay (ArduCopter DISARM_DELAY: 10 s)
 constexpr uint16_t kRestoreGrace_ms = 250;
 // Stage 2 of the failsafe without a valid height estimate (the fallback): a touch below hover,
 // level, so the craft settles into a slow descent; trim this for your craft's weight. With a
@@ -260,7 +262,7 @@ static_assert(kLanded_ms > kFailsafeHold_ms, "a short throttle chop in the air i
 constexpr uint8_t kBatteryAdcChannel = 0;
 constexpr float kBatteryDividerRatio = 4.03f;
 constexpr float kAdcReference_V = 5.0f;
-constexpr uint8_t kBatteryCells = 4;        // the paper's 4S1P 5000 mAh pack
+constexpr uint8_t kBatteryCells = 4;  // the paper's 4S1P 5000 mAh pack
 constexpr float kBatteryWarnCell_V = 3.5f;
 constexpr float kBatteryCriticalCell_V = 3.3f;
 constexpr uint16_t kBatteryCritical_ms = 10000;  // ArduPilot BATT_LOW_TIMER
@@ -286,8 +288,8 @@ static_assert(kLoopHz % kBatteryHz == 0, "the battery task rate must divide the 
 // it again); after the last item the list starts over (programme.h has the rules). The paper's
 // flight test: a chirp per axis, then doublets to validate the identified models.
 constexpr programme::Item kProgramme[] PROGMEM = {
-    {programme::Kind::kChirp, chirp::Axis::kRoll},   {programme::Kind::kChirp, chirp::Axis::kPitch},
-    {programme::Kind::kChirp, chirp::Axis::kYaw},    {programme::Kind::kDoublet, chirp::Axis::kRoll},
+    {programme::Kind::kChirp, chirp::Axis::kRoll},    {programme::Kind::kChirp, chirp::Axis::kPitch},
+    {programme::Kind::kChirp, chirp::Axis::kYaw},     {programme::Kind::kDoublet, chirp::Axis::kRoll},
     {programme::Kind::kDoublet, chirp::Axis::kPitch}, {programme::Kind::kMission, chirp::Axis::kRoll},
 };
 constexpr uint8_t kProgrammeItems = sizeof kProgramme / sizeof kProgramme[0];
@@ -359,7 +361,7 @@ constexpr bool kArmNeedsEscCalibration = true;
 // The range the ESC sequence teaches: the mixer's (airframe.h).
 constexpr uint16_t kEscCalibrationMin_us = (uint16_t)airframe::kPulseMin_us;
 constexpr uint16_t kEscCalibrationMax_us = (uint16_t)airframe::kPulseMax_us;
-constexpr uint8_t kConsoleBytesPerLoop = 8;   // console commands: 115200 baud is ~115 bytes a loop
+constexpr uint8_t kConsoleBytesPerLoop = 8;  // console commands: 115200 baud is ~115 bytes a loop
 static_assert(storage::fits(calibration::kRecord, hal::board::kEepromBytes), "the EEPROM map must fit the chip");
 
 // ---- SD card flight log (libs/logger, firmware/log_task.cpp) --------------------------------
@@ -368,15 +370,15 @@ static_assert(storage::fits(calibration::kRecord, hal::board::kEepromBytes), "th
 constexpr uint8_t kLogRingBlocks = 4;
 inline logger::LogConfig log_config() {
   logger::LogConfig c;
-  c.sd.init_clock_hz = 250000;   // identification at <= 400 kHz
-  c.sd.run_clock_hz = 8000000;   // F_CPU / 2
-  c.sd.crc = false;              // each block carries its own CRC16; the card's check is optional
-  c.sd.write_timeout_ms = 600;   // beyond the spec's 250/500 ms the card counts as failed
-  c.file_blocks = 65536;         // 32 MiB, 75 min at 100 Hz
-  c.min_file_blocks = 2048;      // 1 MiB (13 min)
-  c.pre_erase = false;           // erasing 32 MiB takes seconds on some cards; the reader needs none
-  c.bytes_per_step = 160;        // SPI bytes per iteration: a block every 4 iterations
-  c.open_budget_ms = 5000;       // a card slower than this to make the file boots with the log off
+  c.sd.init_clock_hz = 250000;  // identification at <= 400 kHz
+  c.sd.run_clock_hz = 8000000;  // F_CPU / 2
+  c.sd.crc = false;             // each block carries its own CRC16; the card's check is optional
+  c.sd.write_timeout_ms = 600;  // beyond the spec's 250/500 ms the card counts as failed
+  c.file_blocks = 65536;        // 32 MiB, 75 min at 100 Hz
+  c.min_file_blocks = 2048;     // 1 MiB (13 min)
+  c.pre_erase = false;          // erasing 32 MiB takes seconds on some cards; the reader needs none
+  c.bytes_per_step = 160;       // SPI bytes per iteration: a block every 4 iterations
+  c.open_budget_ms = 5000;      // a card slower than this to make the file boots with the log off
   return c;
 }
 constexpr uint16_t kLogStatusHz = 1;

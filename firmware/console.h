@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // console.h - small text output helpers on the console UART (non-blocking; what does not fit
 // the TX ring is dropped and counted by the HAL).
 #pragma once

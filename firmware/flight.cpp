@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // flight.cpp - wiring only: every decision is in a library; this file passes values between them
 // in the order the header gives, with the configuration from config.h.
 #include "flight.h"
@@ -54,7 +55,7 @@ struct Flight {
   quad::ImuSample sample = {};
   quad::Vec3f gyro_bias_rad_s = {0, 0, 0};
   uint32_t last_sample_us = 0;
-  bool bias_known = false;   // calibrated, or restored from the reset record
+  bool bias_known = false;  // calibrated, or restored from the reset record
   bool estimating = false;
   uint8_t ever_healthy = 0;  // quad::SensorBit seen healthy since start-up
   // What the law was given and what it commanded this iteration, for the log (telemetry()).
@@ -69,7 +70,8 @@ struct Flight {
 
   // ---- pilot ----
   receiver::Receiver receiver{config::receiver_config()};
-  receiver::KillSwitch kill{receiver::Switch(config::kSwitchLow_us, config::kSwitchHigh_us, config::kKillDebounceFrames)};
+  receiver::KillSwitch kill{
+      receiver::Switch(config::kSwitchLow_us, config::kSwitchHigh_us, config::kKillDebounceFrames)};
   receiver::Switch script_switch{config::kSwitchLow_us, config::kSwitchHigh_us, config::kScriptDebounceFrames};
   receiver::Switch alt_switch{config::kSwitchLow_us, config::kSwitchHigh_us, config::kAltHoldDebounceFrames};
   receiver::KillSwitchOutput ch6 = {false, false, false};
@@ -176,13 +178,26 @@ float safety_throttle() {
 
 uint32_t observed_conditions() {
   const quad::AttitudeState& a = g.estimator.state();
-  const safety::Observations o = {
-      g.receiver.link_ok(), g.ch6.channel_ok, g.ch6.kill, g.arm_request, safety_throttle(),
-      g.estimating, a.roll_rad, a.pitch_rad, g.imu.healthy(), g.bias_known, g.now_ms,
-      g.loop_healthy, g.esc_ok, g.battery.ok_to_arm(), g.battery.critical(),
-      calibration::accel_ready(g.cal, config::kArmNeedsAccelCalibration),
-      calibration::esc_ready(g.cal, config::kArmNeedsEscCalibration), g.cal_session.active(),
-      g.vertical.valid(), g.land.landed()};
+  const safety::Observations o = {g.receiver.link_ok(),
+                                  g.ch6.channel_ok,
+                                  g.ch6.kill,
+                                  g.arm_request,
+                                  safety_throttle(),
+                                  g.estimating,
+                                  a.roll_rad,
+                                  a.pitch_rad,
+                                  g.imu.healthy(),
+                                  g.bias_known,
+                                  g.now_ms,
+                                  g.loop_healthy,
+                                  g.esc_ok,
+                                  g.battery.ok_to_arm(),
+                                  g.battery.critical(),
+                                  calibration::accel_ready(g.cal, config::kArmNeedsAccelCalibration),
+                                  calibration::esc_ready(g.cal, config::kArmNeedsEscCalibration),
+                                  g.cal_session.active(),
+                                  g.vertical.valid(),
+                                  g.land.landed()};
   return safety::conditions(o, g.limits);
 }
 
@@ -194,8 +209,14 @@ void start_estimator() {
 }
 
 calibration::Inputs cal_inputs() {
-  return calibration::Inputs{g.now_ms, g.supervisor.armed(), (g.conditions & safety::kThrottleLow) != 0,
-                             g.receiver.link_ok(), &g.receiver.pulses(), &g.sample, g.imu.fresh(), g.imu.healthy()};
+  return calibration::Inputs{g.now_ms,
+                             g.supervisor.armed(),
+                             (g.conditions & safety::kThrottleLow) != 0,
+                             g.receiver.link_ok(),
+                             &g.receiver.pulses(),
+                             &g.sample,
+                             g.imu.fresh(),
+                             g.imu.healthy()};
 }
 
 // The stored calibration into everything that uses it (at start-up and after a procedure).
@@ -368,8 +389,8 @@ void control_task() {
   state.altitude_m = g.vertical.height_m();
   state.climb_rate_m_s = g.vertical.climb_rate_m_s();
   const bool height_valid = g.vertical.valid();
-  g.alt_hold.update(g.alt_switch.on(), height_valid, g.supervisor.state() == safety::State::kArmed,
-                    state.altitude_m, state.climb_rate_m_s, config::kLoopDt_s, g.pilot.collective);
+  g.alt_hold.update(g.alt_switch.on(), height_valid, g.supervisor.state() == safety::State::kArmed, state.altitude_m,
+                    state.climb_rate_m_s, config::kLoopDt_s, g.pilot.collective);
   quad::Setpoints sp = g.supervisor.apply(g.alt_hold.apply(g.pilot, g.hover.hover()), height_valid, g.hover.hover());
   if (g.mission_active && g.nav_out.steering) nav::apply(g.nav_out, sp);
   if (g.sweep.active()) g.sweep.update(config::kLoopDt_s);
@@ -409,9 +430,9 @@ void calibration_task() {
       g.cal_session.command(cmd, in, g.cal);
     }
   }
-  g.cal_session.start(g.gesture.update(g.receiver.pulses().pulse_us, g.supervisor.armed(), g.ch6.kill,
-                                       g.receiver.link_ok(), g.dt_ms),
-                      in);
+  g.cal_session.start(
+      g.gesture.update(g.receiver.pulses().pulse_us, g.supervisor.armed(), g.ch6.kill, g.receiver.link_ok(), g.dt_ms),
+      in);
   calibration::Event e;
   if (g.cal_session.next_event(e)) cal_console::event(e, g.cal_session.figures(), g.cal);
   if (g.cal_session.take_changed()) {
@@ -468,8 +489,8 @@ void nav_task() {
   g.position_valid = g.kalman.initialized() && gps::is_measured_fix(g.gps) &&
                      g.gps.age_ms(gps::kLocation, g.now_ms) < config::kGpsStale_ms;
   if (g.mission_active) {
-    nav::NavInput in = {g.kalman.north_m(), g.kalman.east_m(), g.kalman.north_m_s(), g.kalman.east_m_s(),
-                        g.estimator.state().yaw_rad, g.position_valid};
+    nav::NavInput in = {g.kalman.north_m(),  g.kalman.east_m(),           g.kalman.north_m_s(),
+                        g.kalman.east_m_s(), g.estimator.state().yaw_rad, g.position_valid};
     g.nav_out = g.navigator.update(in, dt_s);
   } else {
     g.nav_out.steering = false;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // flight.h - the flight pipeline wired from the libraries: the tasks app.cpp's table (kTasks) runs.
 //
 // One 100 Hz iteration, in table order:
@@ -50,24 +51,24 @@ void calibration_task();
 // What the status report shows (and the log records).
 struct Status {
   safety::State state;
-  uint32_t last_refusal;       // safety::Condition bits that blocked the last arm request
+  uint32_t last_refusal;  // safety::Condition bits that blocked the last arm request
   uint16_t failsafes;
   safety::Reason failsafe_reason;  // what started the current failsafe (kNone outside one)
   safety::Reason last_reason;      // why the last state change happened (e.g. kTumble, kLanded)
   safety::Source source;           // who flies: pilot, failsafe, script, navigator
-  uint8_t imu_healthy;         // quad::SensorBit
-  uint8_t sensors_lost;        // quad::SensorBit: healthy earlier, not now
+  uint8_t imu_healthy;             // quad::SensorBit
+  uint8_t sensors_lost;            // quad::SensorBit: healthy earlier, not now
   uint16_t imu_recoveries;
-  bool gyro_calibrated;        // the gyro bias is known (calibrated or restored)
+  bool gyro_calibrated;  // the gyro bias is known (calibrated or restored)
   bool rc_link;
-  bool rc_throttle_failsafe;   // the receiver signals its failsafe through the throttle value
-  bool kill_channel_ok;        // channel 6's own pulses alive
+  bool rc_throttle_failsafe;               // the receiver signals its failsafe through the throttle value
+  bool kill_channel_ok;                    // channel 6's own pulses alive
   receiver::Switch::Position kill_switch;  // kOff = kill
   bool script_active;
-  float battery_v;             // filtered pack voltage
+  float battery_v;  // filtered pack voltage
   battery::Level battery_level;
   safety::ResetKind reset_cause;
-  uint8_t watchdog_recoveries; // armed again after a watchdog reset, since the last power-on
+  uint8_t watchdog_recoveries;  // armed again after a watchdog reset, since the last power-on
   quad::AttitudeState attitude;
   quad::MotorPulses pulses;
   bool gps_fix;
@@ -75,15 +76,15 @@ struct Status {
   uint16_t gps_failed_checksums;
   bool position_valid;
   float north_m, east_m;
-  float height_m;              // vertical estimate (libs/altitude), above the take-off point
+  float height_m;  // vertical estimate (libs/altitude), above the take-off point
   float climb_rate_m_s;
-  bool height_valid;           // barometer heard within the coast time
-  bool alt_hold;               // altitude hold (channel 7) flying
-  bool landed;                 // the landing detector
-  float hover_collective;      // learnt in flight
-  uint8_t calibration_done;    // calibration::Done bits of the stored record
-  bool calibrating;            // a calibration procedure runs
-  bool calibration_saving;     // the record is being written to the EEPROM
+  bool height_valid;         // barometer heard within the coast time
+  bool alt_hold;             // altitude hold (channel 7) flying
+  bool landed;               // the landing detector
+  float hover_collective;    // learnt in flight
+  uint8_t calibration_done;  // calibration::Done bits of the stored record
+  bool calibrating;          // a calibration procedure runs
+  bool calibration_saving;   // the record is being written to the EEPROM
 };
 Status status();
 

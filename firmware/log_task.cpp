@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "log_task.h"
 
 #include "app.h"
@@ -77,9 +78,9 @@ bool append_height(uint32_t t_us, const flight::Status& s, const flight::Telemet
   h.climb_sp_m_s = fmt::to_i16(tm.setpoints.climb_rate_m_s, fmt::height_per_unit::climb_sp_m_s);
   h.hover_u1 = fmt::to_i16(s.hover_collective, fmt::height_per_unit::hover_u1);
   h.u1 = fmt::to_i16(tm.commands.collective, fmt::height_per_unit::u1);
-  h.vflags = (uint8_t)((s.height_valid ? fmt::kVflagHeightValid : 0) | (s.alt_hold ? fmt::kVflagAltHold : 0) |
-                       (s.landed ? fmt::kVflagLanded : 0) |
-                       ((uint8_t)tm.setpoints.vertical_mode << fmt::kVflagModeShift));
+  h.vflags =
+      (uint8_t)((s.height_valid ? fmt::kVflagHeightValid : 0) | (s.alt_hold ? fmt::kVflagAltHold : 0) |
+                (s.landed ? fmt::kVflagLanded : 0) | ((uint8_t)tm.setpoints.vertical_mode << fmt::kVflagModeShift));
   return g_log.append_optional(&h, sizeof h);
 }
 

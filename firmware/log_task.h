@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // log_task.h - the SD card flight log in the loop: each iteration's row (flight::status() and
 // flight::telemetry()), events, GPS fixes and a status record a second into libs/logger's
 // FlightLog, and one slice of SPI work.

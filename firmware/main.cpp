@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // main.cpp - the firmware's entry point: bring-up, then the main loop for ever (app.cpp).
 #include "app.h"
 

@@ -1,8 +1,9 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "report.h"
 
+#include "battery.h"
 #include "console.h"
 #include "flight.h"
-#include "battery.h"
 #include "hal/progmem.h"
 #include "imu.h"
 #include "log_task.h"

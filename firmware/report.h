@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // report.h - the once-a-second status lines on the console.
 #pragma once
 

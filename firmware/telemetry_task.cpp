@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // telemetry_task.cpp - wires flight::status() and the loop's figures into libs/telemetry.
 #include "telemetry_task.h"
 
@@ -30,9 +31,9 @@ constexpr uint8_t frame_bytes(uint8_t payload) {
 }
 enum : uint8_t { kHeartbeat, kAttitude, kSysStatus };
 constexpr telemetry::StreamSpec kStreams[] = {
-    {frame_bytes(9), 1, true},    // HEARTBEAT
-    {frame_bytes(28), 10, false}, // ATTITUDE
-    {frame_bytes(43), 2, false},  // SYS_STATUS
+    {frame_bytes(9), 1, true},     // HEARTBEAT
+    {frame_bytes(28), 10, false},  // ATTITUDE
+    {frame_bytes(43), 2, false},   // SYS_STATUS
 };
 
 constexpr bool ring_holds_every_stream(uint8_t i = 0) {
@@ -62,19 +63,17 @@ uint8_t encode_stream(uint8_t stream, uint8_t* frame) {
   switch (stream) {
     case kHeartbeat: {
       const telemetry::CraftStatus c = craft_status();
-      return telemetry::encode(g_sender,
-                               telemetry::quadrotor_heartbeat(c.armed, (uint32_t)flight::status().source,
-                                                              telemetry::mav_state(c)),
-                               frame);
+      return telemetry::encode(
+          g_sender, telemetry::quadrotor_heartbeat(c.armed, (uint32_t)flight::status().source, telemetry::mav_state(c)),
+          frame);
     }
     case kAttitude: {
       const quad::AttitudeState a = flight::status().attitude;
-      const telemetry::Attitude m = {app::now_ms(), a.roll_rad, a.pitch_rad, a.yaw_rad,
+      const telemetry::Attitude m = {app::now_ms(),     a.roll_rad,         a.pitch_rad,     a.yaw_rad,
                                      a.roll_rate_rad_s, a.pitch_rate_rad_s, a.yaw_rate_rad_s};
       return telemetry::encode(g_sender, m, frame);
     }
-    default:
-      return telemetry::encode(g_sender, telemetry::sys_status(craft_status()), frame);
+    default: return telemetry::encode(g_sender, telemetry::sys_status(craft_status()), frame);
   }
 }
 

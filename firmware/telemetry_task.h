@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // telemetry_task.h - MAVLink on USART1 (the XBee): HEARTBEAT, ATTITUDE and SYS_STATUS streams at
 // rates planned from the link's baud, and the receive side (frames counted, the protocol version
 // followed). The decisions live in libs/telemetry; this file only wires them to the craft.
@@ -14,7 +15,7 @@ void run();        // every loop iteration: receive a bounded slice, send at mos
 struct Counters {
   telemetry::TxStats tx;
   telemetry::ParserStats rx;
-  uint16_t deferred;   // iterations a due stream waited for room in the ring
+  uint16_t deferred;  // iterations a due stream waited for room in the ring
 };
 Counters counters();
 

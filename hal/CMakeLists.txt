@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # The HAL: public headers in include/hal, shared logic in common, one implementation per build.
 add_library(hal_headers INTERFACE)
 target_include_directories(hal_headers INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)

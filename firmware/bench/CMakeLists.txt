@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # The AVR benchmark image: library code between GPIOR0 markers, run by tools/quad-bench in simavr.
 # Not size-gated: it is never flashed, only simulated.
 add_executable(quadfc-bench bench_main.cpp bench.cpp cases_core.cpp cases_estimation.cpp

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // bench.cpp - the console side of the benchmark protocol (see bench.h and tools/quad-bench).
 #include <avr/interrupt.h>
 #include <avr/sleep.h>

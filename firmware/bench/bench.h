@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // bench.h - what a benchmark case in the AVR bench image looks like (see tools/quad-bench).
 #pragma once
 
@@ -40,12 +41,12 @@ void bench_calibration_cases();
 // markers; bench_i counts the repetitions.
 #define BENCH_CASE(name, reps, ...) BENCH_CASE_NAMED(bench::announce(PSTR(name), (reps)), reps, __VA_ARGS__)
 // The same, announced by the given statement (a composed name).
-#define BENCH_CASE_NAMED(announcement, reps, ...)               \
-  do {                                                          \
-    announcement;                                               \
-    bench::begin();                                             \
-    for (uint16_t bench_i = 0; bench_i < (reps); ++bench_i) {   \
-      __VA_ARGS__;                                              \
-    }                                                           \
-    bench::end();                                               \
+#define BENCH_CASE_NAMED(announcement, reps, ...)             \
+  do {                                                        \
+    announcement;                                             \
+    bench::begin();                                           \
+    for (uint16_t bench_i = 0; bench_i < (reps); ++bench_i) { \
+      __VA_ARGS__;                                            \
+    }                                                         \
+    bench::end();                                             \
   } while (0)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // bench_main.cpp - the AVR benchmark image: each case runs library code between GPIOR0 markers
 // and tools/quad-bench reports the simulator's cycle count. Cases live in cases_<area>.cpp;
 // inputs come from volatiles so the compiler cannot fold the work away, results go through

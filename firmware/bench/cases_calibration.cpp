@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // cases_calibration.cpp - libs/calibration (what runs every loop and what runs once per
 // procedure) and libs/storage.
 
@@ -69,8 +70,8 @@ void bench_calibration_cases() {
   });
 
   const float g = calibration::kGravity_m_s2;
-  const quad::Vec3f means[6] = {{g + 0.1f, 0, 0}, {-g + 0.1f, 0, 0}, {0, g * 1.01f, 0},
-                                {0, -g * 1.01f, 0}, {0, 0, g - 0.2f}, {0, 0, -g - 0.2f}};
+  const quad::Vec3f means[6] = {{g + 0.1f, 0, 0},   {-g + 0.1f, 0, 0}, {0, g * 1.01f, 0},
+                                {0, -g * 1.01f, 0}, {0, 0, g - 0.2f},  {0, 0, -g - 0.2f}};
   // As the session runs it: two points per captured face, the solve after the sixth.
   calibration::SixPositionFit six;
   six.reset();

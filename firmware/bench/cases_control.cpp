@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // cases_control.cpp - the control chain: PID, every registered law (the generated list, so a
 // new law folder is measured without editing this file), the shipped laws' special cases,
 // mixer, stick mapping, and the whole map -> law -> mix path. Inputs come from volatile tables indexed by the repetition, so every
@@ -70,10 +71,10 @@ void every_law_case() {
 }  // namespace
 
 // A case over the input table: `i` picks this repetition's inputs.
-#define CONTROL_CASE(name, ...)                     \
-  BENCH_CASE(name, kReps, {                         \
-    uint8_t i = (uint8_t)(bench_i % kInputs);       \
-    __VA_ARGS__;                                    \
+#define CONTROL_CASE(name, ...)               \
+  BENCH_CASE(name, kReps, {                   \
+    uint8_t i = (uint8_t)(bench_i % kInputs); \
+    __VA_ARGS__;                              \
   })
 
 void bench_control_cases() {
@@ -119,8 +120,7 @@ void bench_control_cases() {
     sp.altitude_m = 3.0f;
     bench::keep(g_cascade.update(s, sp, 0.01f));
   });
-  CONTROL_CASE("control.state_feedback_dense_k",
-               bench::keep(g_sf_dense.update(state_at(i), setpoints_at(i), 0.01f)));
+  CONTROL_CASE("control.state_feedback_dense_k", bench::keep(g_sf_dense.update(state_at(i), setpoints_at(i), 0.01f)));
   CONTROL_CASE("mixer.mix_in_range", bench::keep(g_mixer.mix(g_small_u[i], true)));
   CONTROL_CASE("mixer.mix_saturating", {
     quad::VirtualCommands u = {0.9f, g_in[i][7], 0.8f, -0.9f};

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // cases_core.cpp - the foundation's libraries: text formatting, clock, rings, scheduler, chirp,
 // receiver, safety.
 #include "battery.h"
@@ -79,17 +80,14 @@ void bench_core_cases() {
     rx.update(snap, now);
   });
   safety::Supervisor supervisor;
-  BENCH_CASE("safety.supervisor_update", 100, {
-    bench::keep(supervisor.update(safety::kArmingConditions, 0.5f, 10));
-  });
+  BENCH_CASE("safety.supervisor_update", 100, { bench::keep(supervisor.update(safety::kArmingConditions, 0.5f, 10)); });
   // Armed and flying: the table walks past the kill, tumble, landing and failsafe rows.
   supervisor.update(safety::kArmingConditions | safety::kArmRequest, 0.0f, 10);
-  BENCH_CASE("safety.supervisor_update_armed", 100, {
-    bench::keep(supervisor.update(safety::kArmingConditions & ~safety::kThrottleLow, 0.5f, 10));
-  });
+  BENCH_CASE("safety.supervisor_update_armed", 100,
+             { bench::keep(supervisor.update(safety::kArmingConditions & ~safety::kThrottleLow, 0.5f, 10)); });
   // The per-iteration inputs: conditions from values (one tilt: two cosf).
-  safety::Observations obs = {true, true, false, false, 0.5f, true, 0.1f, -0.05f, 0x0F, true, 10000,
-                              true, true, true, false, true, true, false};
+  safety::Observations obs = {true, true,  false, false, 0.5f, true,  0.1f, -0.05f, 0x0F,
+                              true, 10000, true,  true,  true, false, true, true,   false};
   const safety::Limits limits = safety::make_limits(0.05f, 0.436f, 1.047f, 4000);
   BENCH_CASE("safety.conditions", 100, {
     obs.roll_rad = g_dt * 10.0f;
@@ -106,5 +104,4 @@ void bench_core_cases() {
   });
   battery::Monitor monitor;
   BENCH_CASE("battery.monitor_update", 100, { monitor.update((uint16_t)(800 + (g_byte & 3)), 0.1f); });
-
 }

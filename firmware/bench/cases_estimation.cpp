@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // cases_estimation.cpp - libs/imu, libs/filters, libs/attitude and libs/altitude.
 
 #include "altitude.h"
@@ -8,8 +9,7 @@
 #include "imu.h"
 
 namespace {
-volatile float g_in[12] = {0.02f, -0.01f, 0.3f, 0.5f, -1.2f, -9.7f,
-                           0.21f, -0.05f, 0.43f, 0.01f, 100012.0f, 99987.0f};
+volatile float g_in[12] = {0.02f, -0.01f, 0.3f, 0.5f, -1.2f, -9.7f, 0.21f, -0.05f, 0.43f, 0.01f, 100012.0f, 99987.0f};
 volatile int32_t g_ut = 27898, g_up = 23843;
 }  // namespace
 
@@ -30,8 +30,7 @@ void bench_estimation_cases() {
   BENCH_CASE("attitude.cf_paper_accel", 20, { cf.update(w, f, 0.01f); });
   BENCH_CASE("attitude.correct_heading", 20, { cf.correct_heading(g_in[9], 0.02f); });
   attitude::HeadingConfig hc;
-  BENCH_CASE("attitude.heading_rad_own_trig", 20,
-             { bench::keep(attitude::heading_rad(hc, m, g_in[0], g_in[1])); });
+  BENCH_CASE("attitude.heading_rad_own_trig", 20, { bench::keep(attitude::heading_rad(hc, m, g_in[0], g_in[1])); });
   BENCH_CASE("attitude.tilt_from_accel", 20, { bench::keep(attitude::tilt_from_accel(f)); });
 
   attitude::Estimator est;
@@ -49,7 +48,7 @@ void bench_estimation_cases() {
              { ga.add_velocity(g_in[bench_i % 12], g_in[(bench_i + 1) % 12], 1000u * bench_i); });
   quad::BaroSample b = {g_in[10], 20.0f, 0};
   for (uint8_t i = 0; i < 20; ++i) est.update_baro(b);  // the start-point reference
-  b.pressure_pa = g_in[11];                               // 25 Pa lower: about 2 m up
+  b.pressure_pa = g_in[11];                             // 25 Pa lower: about 2 m up
   BENCH_CASE("attitude.estimator_update_baro", 20, { est.update_baro(b); });
 
   // The height path of one iteration (libs/altitude): vertical acceleration from the filter's
@@ -68,7 +67,8 @@ void bench_estimation_cases() {
     bench::keep(hold.apply(sp, 0.55f));
   });
   static altitude::HoverLearner hover;
-  BENCH_CASE("altitude.hover_learn", 20, { hover.update(0.55f + g_in[bench_i % 3], true, 3.0f, g_in[0], 0.999f, 0.01f); });
+  BENCH_CASE("altitude.hover_learn", 20,
+             { hover.update(0.55f + g_in[bench_i % 3], true, 3.0f, g_in[0], 0.999f, 0.01f); });
   static altitude::LandDetector land;
   BENCH_CASE("altitude.land_detector", 20,
              { bench::keep(land.update(quad::VerticalMode::kClimbRate, g_in[bench_i % 3], 0.4f, 0.55f, 10)); });
@@ -99,5 +99,4 @@ void bench_estimation_cases() {
     imu::Bmp085::compensate(c, 0, g_ut, g_up, t_01c, p_pa);
     bench::keep(p_pa);
   });
-
 }

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // cases_gps.cpp - the NMEA parser (average per byte over a real capture, and the byte that
 // commits a sentence), geodesy, the GPS Kalman filter and the navigator.
 #include <stdint.h>
@@ -25,9 +26,7 @@ uint16_t feed_until_commit(uint16_t from, const char* stream = kStream) {
 
 void bench_gps_cases() {
   const uint16_t n = sizeof(kStream) - 1;
-  BENCH_CASE("gps.encode_per_byte", n, {
-    bench::keep(g_parser.encode(pgm_read_byte(&kStream[bench_i]), bench_i));
-  });
+  BENCH_CASE("gps.encode_per_byte", n, { bench::keep(g_parser.encode(pgm_read_byte(&kStream[bench_i]), bench_i)); });
   uint16_t last = feed_until_commit(0);  // a GGA sentence
   BENCH_CASE("gps.encode_gga_commit_byte", 1, { bench::keep(g_parser.encode('\n', last)); });
   uint16_t i = (uint16_t)(last + 1);
@@ -36,13 +35,11 @@ void bench_gps_cases() {
   BENCH_CASE("gps.encode_rmc_commit_byte", 1, { bench::keep(g_parser.encode('\n', last)); });
   // The capture's first GGA alone (parsed in full, as GNS and GLL are): the fair comparison.
   const uint16_t n_gga = (uint16_t)(feed_until_commit(0) + 1);
-  BENCH_CASE("gps.encode_per_byte_gga", n_gga, {
-    bench::keep(g_parser.encode(pgm_read_byte(&kStream[bench_i]), bench_i));
-  });
+  BENCH_CASE("gps.encode_per_byte_gga", n_gga,
+             { bench::keep(g_parser.encode(pgm_read_byte(&kStream[bench_i]), bench_i)); });
   const uint16_t n_gnss = sizeof(kGnssStream) - 1;
-  BENCH_CASE("gps.encode_per_byte_gns_gll", n_gnss, {
-    bench::keep(g_parser.encode(pgm_read_byte(&kGnssStream[bench_i]), bench_i));
-  });
+  BENCH_CASE("gps.encode_per_byte_gns_gll", n_gnss,
+             { bench::keep(g_parser.encode(pgm_read_byte(&kGnssStream[bench_i]), bench_i)); });
   last = feed_until_commit(0, kGnssStream);
   BENCH_CASE("gps.encode_gns_commit_byte", 1, { bench::keep(g_parser.encode('\n', last)); });
   last = feed_until_commit((uint16_t)(last + 1), kGnssStream);
@@ -62,9 +59,7 @@ void bench_gps_cases() {
   });
   g_kalman.update_position(north, east);  // initialises
   BENCH_CASE("nav.kalman_predict", 10, { g_kalman.predict(0.1f, 0.1f, -0.2f); });
-  BENCH_CASE("nav.kalman_update_position", 10, {
-    bench::keep(g_kalman.update_position(north + 1.0f, east - 1.0f));
-  });
+  BENCH_CASE("nav.kalman_update_position", 10, { bench::keep(g_kalman.update_position(north + 1.0f, east - 1.0f)); });
   nav::Waypoint w = {there, 10.0f, 2.0f};
   g_mission.add(w);
   g_navigator.start_mission(g_mission, g_frame);

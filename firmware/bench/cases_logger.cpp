@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // cases_logger.cpp - the SD card log's per-row work (libs/logger): what a row costs in the
 // loop, and the SPI slice the log task moves per iteration.
 #include <string.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause AND BSD-2-Clause
 // nmea_stream.h - the first sentences of tests/gps/testdata/gpslim236.log (a GlobalSat BU-353
 // capture), for the parser benchmark.
 #pragma once
@@ -26,12 +27,10 @@ const char kStream[] PROGMEM =
     "$GPGSA,A,3,14,01,30,06,09,,,,,,,,2.8,1.7,2.2*36\n"
     "$GPGSV,3,1,11,30,79,308,22,05,54,079,16,06,43,204,28,14,39,247,41*76\n"
     "$GPGSV,3,2,11,01,31,303,31,02,28,077,21,25,17,309,07,09,17,138,25*7C\n"
-    "$GPGSV,3,3,11,04,14,040,15,24,02,020,17,20,00,342,13*4D\n"
-;
+    "$GPGSV,3,3,11,04,14,040,15,24,02,020,17,20,00,342,13*4D\n";
 
 // A multi-constellation receiver's GNS and GLL, for the commit cost of those two types: the
 // Leica/ABTech GNS example of NMEA 4.1 and gpsd's GLL example (tests/gps/nmea_receivers_test.cpp).
 const char kGnssStream[] PROGMEM =
     "$GNGNS,145339.00,4724.5292786,N,00937.0838968,E,AANA,22,0.5,367.334,100.143,,,V*19\n"
-    "$GPGLL,4916.45,N,12311.12,W,225444,A,A*5C\n"
-;
+    "$GPGLL,4916.45,N,12311.12,W,225444,A,A*5C\n";

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include <avr/io.h>
 
 #include "hal/adc.h"
@@ -9,7 +10,7 @@ bool g_started = false;
 }  // namespace
 
 void init() {
-  ADMUX = _BV(REFS0);                                    // AVcc reference, right-adjusted
+  ADMUX = _BV(REFS0);                                         // AVcc reference, right-adjusted
   ADCSRA = _BV(ADEN) | _BV(ADPS2) | _BV(ADPS1) | _BV(ADPS0);  // enabled, clock / 128
   g_started = false;
 }

@@ -1,12 +1,13 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Timer5: free-running at clk/8 for the time base, compare unit A for the loop tick.
 #include <avr/interrupt.h>
 #include <avr/io.h>
 #include <avr/sleep.h>
 #include <util/atomic.h>
 
+#include "clock_compose.h"
 #include "hal/clock.h"
 #include "hal_avr_internal.h"
-#include "clock_compose.h"
 
 namespace hal {
 namespace detail {
@@ -99,7 +100,7 @@ bool start_tick(uint16_t period_ticks) {
 namespace detail {
 bool clock_set_pre_tick(uint16_t lead_ticks) {
   ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
-    TIMSK5 &= (uint8_t)~(1 << OCIE5B);
+    TIMSK5 &= (uint8_t) ~(1 << OCIE5B);
     if (lead_ticks == 0 || !(TIMSK5 & (1 << OCIE5A)) || lead_ticks >= g_tick_period) return false;
     OCR5B = (uint16_t)(OCR5A - lead_ticks);
     TIFR5 = (1 << OCF5B);

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include <avr/eeprom.h>
 
 #include "eeprom_range.h"

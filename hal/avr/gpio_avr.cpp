@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include <avr/io.h>
 #include <util/atomic.h>
 
@@ -9,8 +10,7 @@ namespace {
 // PINx addresses (data space); DDRx is PINx + 1 and PORTx is PINx + 2 on every ATmega2560 port.
 // Ports H..L sit above the I/O space, so their read-modify-writes are never single instructions
 // and every write below is done with interrupts off.
-constexpr uint16_t kPinAddress[] = {0x20, 0x23, 0x26, 0x29, 0x2C, 0x2F,
-                                    0x32, 0x100, 0x103, 0x106, 0x109};
+constexpr uint16_t kPinAddress[] = {0x20, 0x23, 0x26, 0x29, 0x2C, 0x2F, 0x32, 0x100, 0x103, 0x106, 0x109};
 
 inline volatile uint8_t& reg(Pin pin, uint8_t offset) {
   return *(volatile uint8_t*)(kPinAddress[(uint8_t)pin.port] + offset);

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // hal_avr_internal.h - what the AVR implementation files share with each other.
 #pragma once
 

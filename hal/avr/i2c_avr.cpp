@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include <avr/interrupt.h>
 #include <avr/io.h>
 
@@ -22,10 +23,22 @@ struct AvrTwiRegs {
 
 // SCL = PD0, SDA = PD1. Open drain by hand: "release" is input with pull-up, "low" is output 0.
 struct AvrBusLines {
-  void scl_low() { PORTD &= (uint8_t) ~(1 << PD0); DDRD |= (1 << PD0); }
-  void scl_release() { DDRD &= (uint8_t) ~(1 << PD0); PORTD |= (1 << PD0); }
-  void sda_low() { PORTD &= (uint8_t) ~(1 << PD1); DDRD |= (1 << PD1); }
-  void sda_release() { DDRD &= (uint8_t) ~(1 << PD1); PORTD |= (1 << PD1); }
+  void scl_low() {
+    PORTD &= (uint8_t) ~(1 << PD0);
+    DDRD |= (1 << PD0);
+  }
+  void scl_release() {
+    DDRD &= (uint8_t) ~(1 << PD0);
+    PORTD |= (1 << PD0);
+  }
+  void sda_low() {
+    PORTD &= (uint8_t) ~(1 << PD1);
+    DDRD |= (1 << PD1);
+  }
+  void sda_release() {
+    DDRD &= (uint8_t) ~(1 << PD1);
+    PORTD |= (1 << PD1);
+  }
   void half_period_delay() { clock::delay_us(5); }  // ~100 kHz: slow enough for any slave
 };
 
@@ -50,8 +63,7 @@ void i2c_start_queued_irqs_off() {
   if (!g_polling) g_reader.start(now_ticks_irqs_off());
 }
 
-i2c::Status i2c_transfer(uint8_t address, const uint8_t* w, uint8_t wl, uint8_t* rd, uint8_t rl,
-                         uint16_t timeout_us) {
+i2c::Status i2c_transfer(uint8_t address, const uint8_t* w, uint8_t wl, uint8_t* rd, uint8_t rl, uint16_t timeout_us) {
   twi::settle_jobs<AvrPort>(g_reader);
   g_polling = true;
   twi::Master<AvrTwiRegs> m(g_regs);
@@ -73,7 +85,7 @@ void start_before_tick(uint16_t lead_us) { detail::clock_set_pre_tick((uint16_t)
 
 void init(uint32_t clock_hz) {
   PORTD |= (1 << PD0) | (1 << PD1);  // internal pull-ups (the GY-80 board has its own too)
-  TWSR = 0;                           // prescaler 1
+  TWSR = 0;                          // prescaler 1
   g_twbr = twi::bit_rate_register(F_CPU, clock_hz);
   TWBR = g_twbr;
   TWCR = (1 << TWEN);

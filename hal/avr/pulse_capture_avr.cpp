@@ -1,9 +1,10 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include <avr/interrupt.h>
 #include <avr/io.h>
 #include <util/atomic.h>
 
-#include "hal/pulse_capture.h"
 #include "edge_ring.h"
+#include "hal/pulse_capture.h"
 #include "hal_avr_internal.h"
 
 namespace {
@@ -21,7 +22,8 @@ struct IrqLock {
 // reader's (edge_ring.h).
 ISR(PCINT2_vect) {
   const uint16_t tcnt = TCNT5;
-  const uint8_t levels = (uint8_t)((PINK & hal::pulse_capture::kChannelMask) | ((TIFR5 & (1 << TOV5)) ? hal::detail::EdgeRing::kTovPending : 0));
+  const uint8_t levels = (uint8_t)((PINK & hal::pulse_capture::kChannelMask) |
+                                   ((TIFR5 & (1 << TOV5)) ? hal::detail::EdgeRing::kTovPending : 0));
   g_edges.push(tcnt, (uint16_t)hal::detail::g_timer5_overflows, levels);
 }
 

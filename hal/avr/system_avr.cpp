@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include <avr/interrupt.h>
 #include <avr/io.h>
 #include <avr/pgmspace.h>
@@ -83,8 +84,7 @@ void watchdog_enable(WatchdogTimeout timeout) {
         "sts %[wdtcsr], %[change]\n\t"
         "sts %[wdtcsr], %[value]\n\t"
         :
-        : [wdtcsr] "n"(_SFR_MEM_ADDR(WDTCSR)), [change] "r"((uint8_t)(_BV(WDCE) | _BV(WDE))),
-          [value] "r"(value)
+        : [wdtcsr] "n"(_SFR_MEM_ADDR(WDTCSR)), [change] "r"((uint8_t)(_BV(WDCE) | _BV(WDE))), [value] "r"(value)
         : "memory");
   }
 }

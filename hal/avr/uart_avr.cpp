@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // USART0..3, interrupt driven. Register blocks are identical and evenly laid out, so one inline
 // body serves all four ports and each ISR compiles to straight-line code for its own port.
 #include <avr/interrupt.h>
@@ -24,9 +25,7 @@ struct PortState {
 };
 PortState g_port[kPortCount];
 
-inline volatile uint8_t& r(uint8_t n, uint8_t offset) {
-  return *(volatile uint8_t*)(kBase[n] + offset);
-}
+inline volatile uint8_t& r(uint8_t n, uint8_t offset) { return *(volatile uint8_t*)(kBase[n] + offset); }
 enum : uint8_t { kA = 0, kB = 1, kC = 2, kBrrL = 4, kBrrH = 5, kUdr = 6 };
 
 __attribute__((always_inline)) inline void rx_isr(uint8_t n) {

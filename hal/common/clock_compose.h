@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // clock_compose.h - the 32-bit time stamps built from Timer5 (16 bits) and the overflow count.
 //
 // The reader holds interrupts off, reads TCNT first and TOV second. An overflow that happened

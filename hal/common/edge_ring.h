@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // edge_ring.h - the receiver's pin-change edges as ISR(PCINT2_vect) stores them (Timer5 count,
 // overflow count, pin levels: no arithmetic, no judgement), and their decoding outside the ISR.
 //

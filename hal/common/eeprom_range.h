@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // eeprom_range.h - bounds check shared by both EEPROM implementations.
 #pragma once
 

@@ -1,11 +1,12 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The parts of the HAL that are the same on the AVR and the host (strings live in flash on the
 // AVR through hal/progmem.h).
 #include "hal/esc_pwm.h"
 #include "hal/i2c.h"
-#include "i2c_backend.h"
 #include "hal/progmem.h"
 #include "hal/system.h"
 #include "hal/uart.h"
+#include "i2c_backend.h"
 #include "twi_master.h"
 
 namespace hal {
@@ -47,8 +48,7 @@ Status read(uint8_t address, uint8_t* data, uint8_t length, uint16_t timeout_us)
   return detail::i2c_transfer(address, nullptr, 0, data, length, timeout_us);
 }
 
-Status read_registers(uint8_t address, uint8_t reg, uint8_t* data, uint8_t length,
-                      uint16_t timeout_us) {
+Status read_registers(uint8_t address, uint8_t reg, uint8_t* data, uint8_t length, uint16_t timeout_us) {
   if (length == 0) return detail::count_status(detail::i2c_stats(), Status::kBadArgument);
   return detail::i2c_transfer(address, &reg, 1, data, length, timeout_us);
 }

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // pulse_decoder.h - pin-change edges to pulse widths, the body of ISR(PCINT2_vect).
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // pwm_math.h - frame and pulse arithmetic for the ESC outputs (fast PWM, TOP = ICRn, clk/8).
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // spi_divider.h - the SPI clock divider choice shared by both implementations.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // twi_async.h - queued register reads run by the TWI interrupt (ISR(TWI_vect) on the AVR), written
 // against the same register interface as twi::Master (twi_master.h) so the host runs the same
 // state machine over its emulated TWI unit.
@@ -159,9 +160,7 @@ class AsyncReader {
   // An unexpected status (bus error, lost arbitration): the unit cannot be trusted. Switching
   // TWEN off releases the lines; this job fails, the ones behind it end unsent (the caller stops
   // reading after a bus fault, as after a polled one).
-  void fail(uint8_t st) {
-    end_all(st == kArbitrationLost ? i2c::Status::kArbitrationLost : i2c::Status::kBusError);
-  }
+  void fail(uint8_t st) { end_all(st == kArbitrationLost ? i2c::Status::kArbitrationLost : i2c::Status::kBusError); }
   void end_all(i2c::Status s) {
     r_.control(0);
     r_.control(kTwen);

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // twi_master.h - the ATmega TWI master protocol, written against a register interface so the
 // same state machine runs on the AVR (real TWCR/TWSR/TWDR) and on the host (an emulated TWI unit
 // with device models behind it).
@@ -49,8 +50,8 @@ class Master {
 
   // One complete transaction: an optional write phase, an optional read phase after a repeated
   // START, then STOP. At least one phase must be non-empty.
-  i2c::Status transfer(uint8_t address, const uint8_t* wdata, uint8_t wlen, uint8_t* rdata,
-                       uint8_t rlen, uint16_t timeout_us) {
+  i2c::Status transfer(uint8_t address, const uint8_t* wdata, uint8_t wlen, uint8_t* rdata, uint8_t rlen,
+                       uint16_t timeout_us) {
     if (address > 0x7F || (wlen == 0 && rlen == 0) || (wlen && !wdata) || (rlen && !rdata)) {
       return i2c::Status::kBadArgument;
     }
@@ -61,8 +62,7 @@ class Master {
   }
 
  private:
-  i2c::Status run(uint8_t address, const uint8_t* wdata, uint8_t wlen, uint8_t* rdata,
-                  uint8_t rlen) {
+  i2c::Status run(uint8_t address, const uint8_t* wdata, uint8_t wlen, uint8_t* rdata, uint8_t rlen) {
     i2c::Status s;
     if (wlen) {
       if ((s = start()) != i2c::Status::kOk) return s;
@@ -146,8 +146,8 @@ class Master {
       while ((r_.control() & kTwsto) && !time_reached(r_.now_ticks(), deadline_)) {
       }
     }
-    if (s == i2c::Status::kTimeout || s == i2c::Status::kBusError ||
-        s == i2c::Status::kArbitrationLost || (r_.control() & kTwsto)) {
+    if (s == i2c::Status::kTimeout || s == i2c::Status::kBusError || s == i2c::Status::kArbitrationLost ||
+        (r_.control() & kTwsto)) {
       // The unit's state cannot be trusted: switching TWEN off releases SDA and SCL at once.
       r_.control(0);
       r_.control(kTwen);

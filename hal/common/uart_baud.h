@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // uart_baud.h - the USART divider in double-speed (U2X) mode.
 #pragma once
 

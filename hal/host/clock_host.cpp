@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Simulated Timer5: a 16-bit counter at 2 MHz, its overflow flag and ISR, and the compare tick,
 // combined by the same code as on the AVR (hal/common/clock_compose.h).
 #include "clock_compose.h"
@@ -7,8 +8,8 @@
 
 namespace hal {
 namespace {
-uint64_t g_total = 0;         // ticks since init, the simulator's truth
-uint32_t g_overflows = 0;     // what TIMER5_OVF_vect has counted
+uint64_t g_total = 0;           // ticks since init, the simulator's truth
+uint32_t g_overflows = 0;       // what TIMER5_OVF_vect has counted
 uint32_t g_held_overflows = 0;  // overflows whose ISR is being held back
 bool g_hold_isr = false;
 uint16_t g_tick_period = 0;

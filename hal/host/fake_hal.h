@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // fake_hal.h - controls for the host HAL, for tests and host tools only.
 //
 // Time on the host is simulated: it moves only when a test advances it, when a modelled bus
@@ -78,7 +79,7 @@ uint32_t spi_bytes();                // bytes exchanged since reset()
 void pulse_capture_set_levels(uint8_t levels);
 
 // ---- GPIO ----------------------------------------------------------------------------------
-uint8_t gpio_port_output(uint8_t port_index);   // PORTx latch
+uint8_t gpio_port_output(uint8_t port_index);  // PORTx latch
 uint8_t gpio_port_direction(uint8_t port_index);
 void gpio_set_input(uint8_t port_index, uint8_t levels);  // what PINx reads on input pins
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // host_internal.h - what the host HAL files share: each module's power-on reset.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // i2c_device.h - a register-level I2C slave model, seen from the bus (host only).
 //
 // The host HAL's emulated TWI unit drives these, and so can a simulator bridging simavr's TWI:

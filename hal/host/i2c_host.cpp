@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // An emulated ATmega TWI unit (TWCR/TWSR/TWDR semantics) with device models on the bus, driven
 // by the same master state machine as the AVR (hal/common/twi_master.h).
 #include <string>
@@ -54,7 +55,7 @@ struct HostTwiRegs {
     b.enabled = true;
     if (!(v & twi::kTwint)) return;  // writing TWINT = 0 starts nothing
     b.twint = false;
-    if (b.stuck) return;             // SCL held low: nothing ever completes
+    if (b.stuck) return;  // SCL held low: nothing ever completes
     if (v & twi::kTwsto) {
       if (b.current) b.current->on_stop();
       b.current = nullptr;
@@ -78,8 +79,7 @@ struct HostTwiRegs {
         I2cDevice* dev = b.devices[b.data >> 1];
         bool ack = dev && dev->on_start(read);
         b.current = ack ? dev : nullptr;
-        b.status = read ? (ack ? twi::kSlaRAck : twi::kSlaRNack)
-                        : (ack ? twi::kSlaWAck : twi::kSlaWNack);
+        b.status = read ? (ack ? twi::kSlaRAck : twi::kSlaRNack) : (ack ? twi::kSlaWAck : twi::kSlaWNack);
         b.phase = ack ? (read ? Phase::kReading : Phase::kWriting) : Phase::kRejected;
         break;
       }
@@ -108,10 +108,30 @@ struct HostTwiRegs {
 struct HostBusLines {
   bool scl = true, sda = true;
   void note(char c) { g_bus.recovery_trace.push_back(c); }
-  void scl_low() { if (scl) { scl = false; note('c'); } }
-  void scl_release() { if (!scl) { scl = true; note('C'); } }
-  void sda_low() { if (sda) { sda = false; note('d'); } }
-  void sda_release() { if (!sda) { sda = true; note('D'); } }
+  void scl_low() {
+    if (scl) {
+      scl = false;
+      note('c');
+    }
+  }
+  void scl_release() {
+    if (!scl) {
+      scl = true;
+      note('C');
+    }
+  }
+  void sda_low() {
+    if (sda) {
+      sda = false;
+      note('d');
+    }
+  }
+  void sda_release() {
+    if (!sda) {
+      sda = true;
+      note('D');
+    }
+  }
   void half_period_delay() { clock::delay_us(5); }
 };
 
@@ -133,8 +153,7 @@ struct HostPort {
 }  // namespace
 
 namespace detail {
-i2c::Status i2c_transfer(uint8_t address, const uint8_t* w, uint8_t wl, uint8_t* r, uint8_t rl,
-                         uint16_t timeout_us) {
+i2c::Status i2c_transfer(uint8_t address, const uint8_t* w, uint8_t wl, uint8_t* r, uint8_t rl, uint16_t timeout_us) {
   twi::settle_jobs<HostPort>(g_reader);
   twi::Master<HostTwiRegs> m(g_regs);
   return count_status(g_bus.stats, m.transfer(address, w, wl, r, rl, timeout_us));
@@ -194,7 +213,6 @@ void recover_bus() {
   g_regs.control(twi::kTwen);
   ++g_bus.stats.recoveries;
 }
-
 
 }  // namespace i2c
 }  // namespace hal

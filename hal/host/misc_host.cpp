@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Host fakes for the simple peripherals: SPI, ESC PWM, pulse capture, GPIO, EEPROM, system.
 #include <string.h>
 
@@ -31,7 +32,7 @@ constexpr uint8_t kSpiSelectMask = 1u << 0;
 uint16_t g_esc_frame_hz = 0;
 uint16_t g_esc_pulse[esc::kOutputCount] = {};
 
-detail::EdgeRing g_edges;      // what the fake "ISR" stores, as on the AVR
+detail::EdgeRing g_edges;        // what the fake "ISR" stores, as on the AVR
 detail::PulseDecoder g_decoder;  // the reader's
 
 constexpr uint8_t kPorts = 11;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // airframe.h - every physical constant of the paper's quadcopter, in one place, and what the
 // mixer's normalized commands U1..U4 mean in ESC pulses and (near hover) in newtons and N m.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "altitude.h"
 
 #include <math.h>
@@ -95,7 +96,8 @@ bool AltitudeHold::update(bool requested, bool valid, bool flying, float height_
     if (height_m < config_.engage_height_m) return false;
     active_ = true;
     target_m_ = height_m;
-    rate_m_s_ = isfinite(climb_rate_m_s) ? clampf(climb_rate_m_s, -config_.descend_max_m_s, config_.climb_max_m_s) : 0.0f;
+    rate_m_s_ =
+        isfinite(climb_rate_m_s) ? clampf(climb_rate_m_s, -config_.descend_max_m_s, config_.climb_max_m_s) : 0.0f;
   }
   const float wanted = stick_climb_rate_m_s(stick, config_);
   const float step = config_.accel_max_m_s2 * (dt_s > 0.0f && dt_s < 0.1f ? dt_s : 0.0f);
@@ -120,8 +122,8 @@ quad::Setpoints AltitudeHold::apply(const quad::Setpoints& pilot, float hover_co
 void HoverLearner::update(float collective, bool flying, float height_m, float climb_rate_m_s, float body_z_up,
                           float dt_s) {
   if (!flying || !isfinite(collective) || !(height_m >= config_.min_height_m) ||
-      !(fabsf(climb_rate_m_s) < config_.max_climb_rate_m_s) ||
-      !(body_z_up > config_.min_body_z_up) || !(dt_s > 0.0f && dt_s < 1.0f)) {
+      !(fabsf(climb_rate_m_s) < config_.max_climb_rate_m_s) || !(body_z_up > config_.min_body_z_up) ||
+      !(dt_s > 0.0f && dt_s < 1.0f)) {
     return;
   }
   if (dt_s != weight_dt_s_) {

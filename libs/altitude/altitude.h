@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // altitude.h - height and climb rate from the barometer and the accelerometer, the altitude-hold
 // flight mode, the hover collective learnt in flight, and the landing detector of a controlled
 // descent. Float, pure (dt comes in), no clock. docs/altitude.md says why each number is what it is.
@@ -28,8 +29,7 @@ constexpr float kGravity_m_s2 = 9.80665f;
 // (body frame, still and level about (0, 0, -g)) and the sines and cosines of roll and pitch (the
 // attitude filter keeps them): a_up = -(-sin(theta) fx + sin(phi) cos(theta) fy +
 // cos(phi) cos(theta) fz) - g, the third row of the body-to-NED rotation.
-float up_acceleration_m_s2(const quad::Vec3f& f_m_s2, float sin_roll, float cos_roll, float sin_pitch,
-                           float cos_pitch);
+float up_acceleration_m_s2(const quad::Vec3f& f_m_s2, float sin_roll, float cos_roll, float sin_pitch, float cos_pitch);
 
 struct EstimatorConfig {
   float time_constant_s = 2.5f;            // AP_InertialNav TC_Z (ArduCopter's default was 5 s)
@@ -58,16 +58,16 @@ class VerticalEstimator {
   void set_rotors_turning(bool turning) { rotors_ = turning; }
 
   bool valid() const { return baro_seen_ && since_baro_s_ < config_.coast_s; }
-  float height_m() const { return h_; }             // above the take-off point, up positive
-  float climb_rate_m_s() const { return v_; }       // up positive
-  float accel_bias_m_s2() const { return -c_; }     // what the accelerometer reads too much, up
-  float baro_offset_m() const { return offset_; }   // the barometer's height of the take-off point
+  float height_m() const { return h_; }            // above the take-off point, up positive
+  float climb_rate_m_s() const { return v_; }      // up positive
+  float accel_bias_m_s2() const { return -c_; }    // what the accelerometer reads too much, up
+  float baro_offset_m() const { return offset_; }  // the barometer's height of the take-off point
   float since_baro_s() const { return since_baro_s_; }
 
  private:
   EstimatorConfig config_;
-  float k1_ = 0, k2_ = 0, k3_ = 0;   // 3/tau, 3/tau^2, 1/tau^3
-  float h_ = 0, v_ = 0, c_ = 0;      // height, climb rate, acceleration correction (= -bias)
+  float k1_ = 0, k2_ = 0, k3_ = 0;  // 3/tau, 3/tau^2, 1/tau^3
+  float h_ = 0, v_ = 0, c_ = 0;     // height, climb rate, acceleration correction (= -bias)
   float offset_ = 0;
   float since_baro_s_ = 0;
   bool baro_seen_ = false;
@@ -77,12 +77,12 @@ class VerticalEstimator {
 
 // ---- altitude hold: the throttle stick as a climb-rate command ----------------------------
 struct HoldConfig {
-  float deadband = 0.1f;            // of the stick's travel each side of centre (ArduCopter THR_DZ 100/1000)
-  float climb_max_m_s = 2.5f;       // full stick up (ArduCopter PILOT_SPEED_UP 250 cm/s)
-  float descend_max_m_s = 2.5f;     // full stick down (PILOT_SPEED_DN 0: the same as up)
-  float accel_max_m_s2 = 2.5f;      // the climb-rate command slews at most this (PILOT_ACCEL_Z 250 cm/s/s)
-  float leash_m = 1.5f;             // the height target stays this close to the estimate
-  float engage_height_m = 0.3f;     // engages only this far above the take-off point (in the air)
+  float deadband = 0.1f;         // of the stick's travel each side of centre (ArduCopter THR_DZ 100/1000)
+  float climb_max_m_s = 2.5f;    // full stick up (ArduCopter PILOT_SPEED_UP 250 cm/s)
+  float descend_max_m_s = 2.5f;  // full stick down (PILOT_SPEED_DN 0: the same as up)
+  float accel_max_m_s2 = 2.5f;   // the climb-rate command slews at most this (PILOT_ACCEL_Z 250 cm/s/s)
+  float leash_m = 1.5f;          // the height target stays this close to the estimate
+  float engage_height_m = 0.3f;  // engages only this far above the take-off point (in the air)
 };
 
 // The climb rate the throttle stick (collective 0..1, centre 0.5) asks for: 0 inside the dead
@@ -95,8 +95,7 @@ class AltitudeHold {
   // Every iteration. requested: the mode switch; valid: the estimate; flying: armed, pilot flying.
   // Engages (target = the height now) when all hold and the craft is engage_height_m up;
   // disengages when any fails. Returns whether it is active.
-  bool update(bool requested, bool valid, bool flying, float height_m, float climb_rate_m_s, float dt_s,
-              float stick);
+  bool update(bool requested, bool valid, bool flying, float height_m, float climb_rate_m_s, float dt_s, float stick);
   bool active() const { return active_; }
   // The pilot's setpoints with the vertical axis in kAltitude: the target height, the slewed
   // stick climb rate as feed-forward, hover_collective as the collective's feed-forward.
@@ -150,8 +149,7 @@ class LandDetector {
   void reset() { ms_ = 0; }
   // mode: what the law was given (only a vertical mode, alt-hold or the controlled descent, can
   // detect a landing); collective: what it commanded. Returns landed().
-  bool update(quad::VerticalMode mode, float climb_rate_m_s, float collective, float hover_collective,
-              uint16_t dt_ms);
+  bool update(quad::VerticalMode mode, float climb_rate_m_s, float collective, float hover_collective, uint16_t dt_ms);
   bool landed() const { return ms_ >= config_.trigger_ms; }
 
  private:

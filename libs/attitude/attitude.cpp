@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "attitude.h"
 
 #include <math.h>
@@ -12,10 +13,8 @@ constexpr float kTwoPi = 6.28318530718f;
 bool finite(float x) { return (x - x) == 0.0f; }
 bool finite(const quad::Vec3f& v) { return finite(v.x) && finite(v.y) && finite(v.z); }
 
-
 // Horizontal field components from precomputed trig, then the heading.
-float heading_from_trig(const quad::Vec3f& m, float sr, float cr, float sp, float cp,
-                        float declination_rad) {
+float heading_from_trig(const quad::Vec3f& m, float sr, float cr, float sp, float cp, float declination_rad) {
   float xh = m.x * cp + (m.y * sr + m.z * cr) * sp;
   float yh = m.y * cr - m.z * sr;
   return wrap_pi(atan2f(-yh, xh) + declination_rad);
@@ -39,16 +38,12 @@ Tilt tilt_from_accel(const quad::Vec3f& f) {
   return t;
 }
 
-float tilt_compensated_heading_rad(const quad::Vec3f& m, float roll_rad, float pitch_rad,
-                                   float declination_rad) {
-  return heading_from_trig(m, sinf(roll_rad), cosf(roll_rad), sinf(pitch_rad), cosf(pitch_rad),
-                           declination_rad);
+float tilt_compensated_heading_rad(const quad::Vec3f& m, float roll_rad, float pitch_rad, float declination_rad) {
+  return heading_from_trig(m, sinf(roll_rad), cosf(roll_rad), sinf(pitch_rad), cosf(pitch_rad), declination_rad);
 }
 
-float heading_rad(const HeadingConfig& c, const quad::Vec3f& mag, float roll_rad,
-                  float pitch_rad) {
-  quad::Vec3f m = {mag.x - c.hard_iron_gauss.x, mag.y - c.hard_iron_gauss.y,
-                   mag.z - c.hard_iron_gauss.z};
+float heading_rad(const HeadingConfig& c, const quad::Vec3f& mag, float roll_rad, float pitch_rad) {
+  quad::Vec3f m = {mag.x - c.hard_iron_gauss.x, mag.y - c.hard_iron_gauss.y, mag.z - c.hard_iron_gauss.z};
   return tilt_compensated_heading_rad(m, roll_rad, pitch_rad, c.declination_rad);
 }
 
@@ -90,8 +85,7 @@ void GyroBiasCalibrator::restart_window() {
 }
 
 namespace {
-void accumulate(const quad::Vec3f& v, bool first, quad::Vec3f& sum, quad::Vec3f& lo,
-                quad::Vec3f& hi) {
+void accumulate(const quad::Vec3f& v, bool first, quad::Vec3f& sum, quad::Vec3f& lo, quad::Vec3f& hi) {
   if (first) {
     lo = hi = v;
   } else {
@@ -111,8 +105,7 @@ bool span_within(const quad::Vec3f& lo, const quad::Vec3f& hi, float span) {
 }
 }  // namespace
 
-GyroBiasCalibrator::Status GyroBiasCalibrator::add(const quad::Vec3f& gyro,
-                                                   const quad::Vec3f& accel) {
+GyroBiasCalibrator::Status GyroBiasCalibrator::add(const quad::Vec3f& gyro, const quad::Vec3f& accel) {
   if (done_) return Status::kDone;
   if (!finite(gyro) || !finite(accel)) {  // garbage is movement as far as we can tell
     ++rejections_;
@@ -291,8 +284,8 @@ bool GpsAcceleration::valid(uint32_t now_ms) const {
   return valid_ && (float)(uint32_t)(now_ms - last_t_ms_) * 0.001f <= config_.max_age_s;
 }
 
-quad::Vec3f remove_acceleration(const quad::Vec3f& f, float forward, float right, float sr,
-                                float cr, float sp, float cp) {
+quad::Vec3f remove_acceleration(const quad::Vec3f& f, float forward, float right, float sr, float cr, float sp,
+                                float cp) {
   // R^T a = Rx(phi)^T Ry(theta)^T (forward, right, 0).
   const float down_part = sp * forward;
   return {f.x - cp * forward, f.y - (cr * right + sr * down_part), f.z - (cr * down_part - sr * right)};
@@ -308,10 +301,9 @@ void Estimator::configure(const Config& config) {
 
 float Estimator::heading(const quad::Vec3f& mag) const {
   const HeadingConfig& h = config_.heading;
-  quad::Vec3f m = {mag.x - h.hard_iron_gauss.x, mag.y - h.hard_iron_gauss.y,
-                   mag.z - h.hard_iron_gauss.z};
-  return heading_from_trig(m, filter_.sin_roll(), filter_.cos_roll(), filter_.sin_pitch(),
-                           filter_.cos_pitch(), h.declination_rad);
+  quad::Vec3f m = {mag.x - h.hard_iron_gauss.x, mag.y - h.hard_iron_gauss.y, mag.z - h.hard_iron_gauss.z};
+  return heading_from_trig(m, filter_.sin_roll(), filter_.cos_roll(), filter_.sin_pitch(), filter_.cos_pitch(),
+                           h.declination_rad);
 }
 
 void Estimator::reset(const quad::ImuSample& s) {
@@ -334,8 +326,8 @@ void Estimator::update(const quad::ImuSample& s, uint8_t fresh, float dt_s) {
   // An unhealthy accelerometer is given as zero: the gate then leaves it out.
   quad::Vec3f f = (s.healthy & quad::kSensorAccel) ? s.accel_m_s2 : quad::Vec3f{0.0f, 0.0f, 0.0f};
   if ((accel_forward_m_s2_ != 0.0f || accel_right_m_s2_ != 0.0f) && (s.healthy & quad::kSensorAccel)) {
-    f = remove_acceleration(f, accel_forward_m_s2_, accel_right_m_s2_, filter_.sin_roll(),
-                            filter_.cos_roll(), filter_.sin_pitch(), filter_.cos_pitch());
+    f = remove_acceleration(f, accel_forward_m_s2_, accel_right_m_s2_, filter_.sin_roll(), filter_.cos_roll(),
+                            filter_.sin_pitch(), filter_.cos_pitch());
   }
   const bool compass_now = config_.use_compass && (s.healthy & quad::kSensorMag) && (fresh & quad::kSensorMag);
   const bool skip_tilt = config_.tilt_skips_compass_steps && compass_now && !tilt_skipped_;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // attitude.h - attitude and height from the GY-80: gyro bias calibration at start-up, roll and
 // pitch from the accelerometer, the paper's complementary filter, tilt-compensated compass
 // heading, and barometric altitude. Float throughout, pure (dt comes in), no clock.
@@ -42,8 +43,7 @@ Tilt tilt_from_accel(const quad::Vec3f& f_m_s2);
 // plus declination (east positive): the horizontal components are
 //   Xh = mx cos(theta) + (my sin(phi) + mz cos(phi)) sin(theta),  Yh = my cos(phi) - mz sin(phi),
 // and heading = atan2(-Yh, Xh). Hard-iron offsets must already be subtracted (Heading does).
-float tilt_compensated_heading_rad(const quad::Vec3f& mag_body, float roll_rad, float pitch_rad,
-                                   float declination_rad);
+float tilt_compensated_heading_rad(const quad::Vec3f& mag_body, float roll_rad, float pitch_rad, float declination_rad);
 
 // Altitude of pressure p over the reference pressure p_ref (standard atmosphere, the BMP085
 // datasheet's formula): h = 44330 m (1 - (p / p_ref)^(1 / 5.255)).
@@ -62,11 +62,11 @@ quad::Vec3f earth_acceleration_m_s2(const quad::AttitudeState& attitude, const q
 class GyroBiasCalibrator {
  public:
   struct Config {
-    uint16_t samples = 200;               // 2 s at 100 Hz
-    float max_gyro_span_rad_s = 0.05f;    // ~3 deg/s peak to peak: well above L3G4200D noise
+    uint16_t samples = 200;             // 2 s at 100 Hz
+    float max_gyro_span_rad_s = 0.05f;  // ~3 deg/s peak to peak: well above L3G4200D noise
     float max_accel_span_m_s2 = 0.6f;
-    float gravity_tolerance = 0.1f;       // fraction of g
-    float max_bias_rad_s = 0.35f;         // 20 deg/s: past the L3G4200D's +-15 dps zero-rate level
+    float gravity_tolerance = 0.1f;  // fraction of g
+    float max_bias_rad_s = 0.35f;    // 20 deg/s: past the L3G4200D's +-15 dps zero-rate level
   };
   enum class Status : uint8_t { kCollecting, kDone };
   enum class Rejection : uint8_t { kNone, kGyroMoved, kAccelMoved, kNotOneG, kBiasTooLarge };
@@ -101,7 +101,7 @@ struct ComplementaryConfig {
   float tau_s = 1.0f;                 // roll/pitch time constant: a = tau / (tau + dt)
   float accel_gate_fraction = 0.15f;  // use the accelerometer only when ||f| - g| <= this * g
   Kinematics kinematics = Kinematics::kEulerRates;
-  float heading_tau_s = 5.0f;         // yaw: gyro integration pulled towards the compass
+  float heading_tau_s = 5.0f;  // yaw: gyro integration pulled towards the compass
 };
 
 class ComplementaryFilter {
@@ -114,8 +114,7 @@ class ComplementaryFilter {
   // One step. gyro: body rates with the bias already removed. correct_tilt = false integrates
   // the gyro only; the next correcting step then weighs the accelerometer over the time since
   // the last correction, a = tau / (tau + that time), so the filter's time constant stays tau.
-  void update(const quad::Vec3f& gyro_rad_s, const quad::Vec3f& accel_m_s2, float dt_s,
-              bool correct_tilt = true);
+  void update(const quad::Vec3f& gyro_rad_s, const quad::Vec3f& accel_m_s2, float dt_s, bool correct_tilt = true);
   // Pulls yaw towards a compass heading measured now, with weight dt / (heading_tau + dt).
   void correct_heading(float heading_rad, float dt_s);
 
@@ -128,10 +127,22 @@ class ComplementaryFilter {
   // sin/cos of the current roll and pitch, for the heading's tilt compensation. Computed when
   // first asked for after a change and kept: the Euler rates of the next update reuse them, and
   // in the paper's mode they cost nothing unless a heading is computed.
-  float sin_roll() const { refresh_trig(); return sr_; }
-  float cos_roll() const { refresh_trig(); return cr_; }
-  float sin_pitch() const { refresh_trig(); return sp_; }
-  float cos_pitch() const { refresh_trig(); return cp_; }
+  float sin_roll() const {
+    refresh_trig();
+    return sr_;
+  }
+  float cos_roll() const {
+    refresh_trig();
+    return cr_;
+  }
+  float sin_pitch() const {
+    refresh_trig();
+    return sp_;
+  }
+  float cos_pitch() const {
+    refresh_trig();
+    return cp_;
+  }
 
  private:
   void refresh_trig() const;
@@ -140,20 +151,19 @@ class ComplementaryFilter {
   float roll_ = 0.0f, pitch_ = 0.0f, yaw_ = 0.0f;
   mutable float sr_ = 0.0f, cr_ = 1.0f, sp_ = 0.0f, cp_ = 1.0f;
   mutable bool trig_valid_ = true;
-  float a_ = 0.0f, a_dt_s_ = -1.0f;            // a for the dt it was computed for
-  float tilt_dt_s_ = 0.0f;                     // gyro-only time since the last tilt correction
+  float a_ = 0.0f, a_dt_s_ = -1.0f;  // a for the dt it was computed for
+  float tilt_dt_s_ = 0.0f;           // gyro-only time since the last tilt correction
   float w_heading_ = 0.0f, w_dt_s_ = -1.0f;
-  float gate_lo2_ = 0.0f, gate_hi2_ = 0.0f;    // (1 -+ gate)^2 g^2
+  float gate_lo2_ = 0.0f, gate_hi2_ = 0.0f;  // (1 -+ gate)^2 g^2
   bool accel_used_ = false;
 };
 
 // ---- compass heading with calibration ---------------------------------------------------
 struct HeadingConfig {
   quad::Vec3f hard_iron_gauss = {0.0f, 0.0f, 0.0f};  // body frame, subtracted from the reading
-  float declination_rad = 0.0f;                       // true = magnetic + declination (east +)
+  float declination_rad = 0.0f;                      // true = magnetic + declination (east +)
 };
-float heading_rad(const HeadingConfig& config, const quad::Vec3f& mag_body_gauss, float roll_rad,
-                  float pitch_rad);
+float heading_rad(const HeadingConfig& config, const quad::Vec3f& mag_body_gauss, float roll_rad, float pitch_rad);
 
 // ---- barometric altitude ------------------------------------------------------------------
 // The start point's pressure is the mean of the first reference_samples readings; altitude is
@@ -166,7 +176,10 @@ class BaroAltitude {
   bool referenced() const { return count_ >= wanted_; }
   float reference_pa() const { return reference_pa_; }
   float altitude_m() const { return altitude_m_; }
-  void rereference() { count_ = 0; sum_pa_ = 0.0f; }
+  void rereference() {
+    count_ = 0;
+    sum_pa_ = 0.0f;
+  }
 
  private:
   float sum_pa_ = 0.0f;
@@ -191,8 +204,16 @@ class GpsAcceleration {
     float max_age_s = 2.5f;       // an acceleration older than this is no longer applied
     float max_m_s2 = 9.0f;        // a larger difference is a glitch, not a manoeuvre: none
   };
-  void configure(const Config& config) { config_ = config; clear(); }
-  void clear() { have_velocity_ = false; valid_ = false; north_m_s2_ = 0.0f; east_m_s2_ = 0.0f; }
+  void configure(const Config& config) {
+    config_ = config;
+    clear();
+  }
+  void clear() {
+    have_velocity_ = false;
+    valid_ = false;
+    north_m_s2_ = 0.0f;
+    east_m_s2_ = 0.0f;
+  }
   // A velocity fix (north, east, m/s) received at t_ms (the caller's clock, wrap-safe).
   void add_velocity(float north_m_s, float east_m_s, uint32_t t_ms);
   // The acceleration to apply at now_ms: zero without two recent fixes.
@@ -213,8 +234,8 @@ class GpsAcceleration {
 // leaving what gravity alone would make it read (-R^T g). a is given in the heading frame
 // (forward = a_n cos(yaw) + a_e sin(yaw), right = -a_n sin(yaw) + a_e cos(yaw), level,
 // horizontal), and roll and pitch as their sines and cosines (the filter keeps them).
-quad::Vec3f remove_acceleration(const quad::Vec3f& f_m_s2, float forward_m_s2, float right_m_s2,
-                                float sin_roll, float cos_roll, float sin_pitch, float cos_pitch);
+quad::Vec3f remove_acceleration(const quad::Vec3f& f_m_s2, float forward_m_s2, float right_m_s2, float sin_roll,
+                                float cos_roll, float sin_pitch, float cos_pitch);
 
 // ---- the estimator the loop calls ---------------------------------------------------------
 // The step an estimator update should integrate over, from two sample timestamps (wrap-safe):
@@ -273,10 +294,10 @@ class Estimator {
   BaroAltitude baro_;
   quad::Vec3f bias_ = {0.0f, 0.0f, 0.0f};
   quad::AttitudeState state_ = {};
-  float compass_dt_s_ = 0.0f;  // time since the compass last corrected yaw
+  float compass_dt_s_ = 0.0f;                                  // time since the compass last corrected yaw
   float accel_forward_m_s2_ = 0.0f, accel_right_m_s2_ = 0.0f;  // set_earth_acceleration
-  bool aided_ = false;  // the filter runs with the longer tau
-  bool tilt_skipped_ = false;  // the last step left its tilt correction to this one
+  bool aided_ = false;                                         // the filter runs with the longer tau
+  bool tilt_skipped_ = false;                                  // the last step left its tilt correction to this one
 };
 
 }  // namespace attitude

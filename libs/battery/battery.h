@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // battery.h - the flight pack's voltage from ADC counts through a resistor divider: filtered,
 // per cell, and judged against a warning level (refuse arming, say so) and a critical level that
 // must hold for a sustain time before it counts (a sag under a punch of throttle is no reason to
@@ -15,13 +16,13 @@
 namespace battery {
 
 struct Config {
-  float divider_ratio = 4.03f;      // pack volts / pin volts: 10 k over 3.3 k
-  float reference_v = 5.0f;         // the ADC reference (AVcc)
+  float divider_ratio = 4.03f;        // pack volts / pin volts: 10 k over 3.3 k
+  float reference_v = 5.0f;           // the ADC reference (AVcc)
   uint16_t full_scale_counts = 1024;  // 10-bit ADC: V = counts * reference / 1024
-  uint8_t cells = 4;                // the paper's 4S1P 5000 mAh pack
+  uint8_t cells = 4;                  // the paper's 4S1P 5000 mAh pack
   float warn_cell_v = 3.5f;
   float critical_cell_v = 3.3f;
-  uint16_t critical_ms = 10000;     // critical for this long counts (ArduPilot BATT_LOW_TIMER)
+  uint16_t critical_ms = 10000;  // critical for this long counts (ArduPilot BATT_LOW_TIMER)
   float filter_tau_s = 0.5f;
 };
 
@@ -35,7 +36,7 @@ class Monitor {
   void update(uint16_t counts, float dt_s);
 
   bool measured() const { return measured_; }
-  float pack_v() const { return pack_v_; }        // filtered
+  float pack_v() const { return pack_v_; }  // filtered
   float cell_v() const { return config_.cells ? pack_v_ / config_.cells : 0.0f; }
   // kCritical only after critical_ms below the critical level; latched until a new Monitor
   // (the pack does not charge in flight; its voltage recovering under less load is not charge).

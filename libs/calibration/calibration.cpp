@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The record, applying it, gestures, console commands and names.
 #include "calibration.h"
 
@@ -51,9 +52,15 @@ void trim_rotation(const quad::Vec3f& up, float r[9]) {
   const float c = -uz;
   const float f = 1.0f / (1.0f + c);
   // [k] = [[0, -kz, ky], [kz, 0, -kx], [-ky, kx, 0]] with kz = 0.
-  r[0] = 1.0f - f * ky * ky; r[1] = f * kx * ky;        r[2] = ky;
-  r[3] = f * kx * ky;        r[4] = 1.0f - f * kx * kx; r[5] = -kx;
-  r[6] = -ky;                r[7] = kx;                 r[8] = 1.0f - f * (kx * kx + ky * ky);
+  r[0] = 1.0f - f * ky * ky;
+  r[1] = f * kx * ky;
+  r[2] = ky;
+  r[3] = f * kx * ky;
+  r[4] = 1.0f - f * kx * kx;
+  r[5] = -kx;
+  r[6] = -ky;
+  r[7] = kx;
+  r[8] = 1.0f - f * (kx * kx + ky * ky);
 }
 
 void Corrector::configure(const Calibration& c) {
@@ -110,8 +117,8 @@ bool plausible_stick(const ChannelRange& r, bool centred) {
 Procedure gesture_of(const uint16_t* p) {
   const uint16_t thr = p[0], roll = p[1], pitch = p[2], yaw = p[3];
   if (pitch >= kStickLow_us || roll <= kStickLow_us || roll >= kStickHigh_us) return Procedure::kNone;
-  const bool thr_low = thr < kStickLow_us, thr_high = thr > kStickHigh_us;
-  const bool yaw_left = yaw < kStickLow_us, yaw_right = yaw > kStickHigh_us;
+  const bool thr_low = thr<kStickLow_us, thr_high = thr> kStickHigh_us;
+  const bool yaw_left = yaw<kStickLow_us, yaw_right = yaw> kStickHigh_us;
   if (thr_low && yaw_left) return Procedure::kLevel;
   if (thr_high && yaw_left) return Procedure::kSixPosition;
   if (thr_high && yaw_right) return Procedure::kCompass;
@@ -246,7 +253,8 @@ QUAD_NAME(kFCoverage, "too-little-coverage")
 QUAD_NAME(kFTooFew, "too-few-samples")
 QUAD_NAME(kFMoved, "moved")
 QUAD_NAME(kFNotLevel, "not-level")
-const char* const kFailureNames[] PROGMEM = {kFNone, kFImplausible, kFPoorFit, kFCoverage, kFTooFew, kFMoved, kFNotLevel};
+const char* const kFailureNames[] PROGMEM = {kFNone,   kFImplausible, kFPoorFit, kFCoverage,
+                                             kFTooFew, kFMoved,       kFNotLevel};
 
 QUAD_NAME(kMStarted, "started")
 QUAD_NAME(kMArmed, "refused: armed")
@@ -270,13 +278,14 @@ QUAD_NAME(kMAborted, "aborted")
 QUAD_NAME(kMNotRunning, "nothing running")
 QUAD_NAME(kMDecl, "declination set, saved")
 #undef QUAD_NAME
-const char* const kMessageNames[] PROGMEM = {
-    kMStarted, kMArmed,   kMThrottle, kMBusy, kMNoSensor, kMHold,     kMMoved,    kMFace,
-    kMFaceAgain, kMCoverage, kMCentres, kMSticks, kMProps, kMMax,  kMMin, kMDone,
-    kMFailed,  kMTimedOut, kMAborted, kMNotRunning, kMDecl};
+const char* const kMessageNames[] PROGMEM = {kMStarted, kMArmed,      kMThrottle,  kMBusy,     kMNoSensor, kMHold,
+                                             kMMoved,   kMFace,       kMFaceAgain, kMCoverage, kMCentres,  kMSticks,
+                                             kMProps,   kMMax,        kMMin,       kMDone,     kMFailed,   kMTimedOut,
+                                             kMAborted, kMNotRunning, kMDecl};
 static_assert(sizeof(kMessageNames) / sizeof(kMessageNames[0]) == (uint8_t)Message::kCount, "one name per Message");
 static_assert(sizeof(kFailureNames) / sizeof(kFailureNames[0]) == (uint8_t)Failure::kNotLevel + 1, "one per Failure");
-static_assert(sizeof(kProcedureNames) / sizeof(kProcedureNames[0]) == (uint8_t)Procedure::kEsc + 1, "one per Procedure");
+static_assert(sizeof(kProcedureNames) / sizeof(kProcedureNames[0]) == (uint8_t)Procedure::kEsc + 1,
+              "one per Procedure");
 
 }  // namespace
 

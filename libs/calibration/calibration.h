@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // calibration.h - field calibration a pilot does with the firmware alone: the accelerometer
 // (one-position level, six-position offset and scale), the compass (hard and soft iron), the
 // transmitter's endpoints and centres, and the ESCs' throttle range; what is stored (one EEPROM
@@ -74,16 +75,16 @@ struct Calibration {
   // Accelerometer: corrected = R (scale * (raw - offset)), R the level trim (from level_up).
   quad::Vec3f accel_offset_m_s2;
   quad::Vec3f accel_scale;
-  quad::Vec3f level_up;          // unit specific force of the level craft, after offset/scale
+  quad::Vec3f level_up;  // unit specific force of the level craft, after offset/scale
   // Compass: corrected = R W (raw - hard_iron); W symmetric: xx, xy, xz, yy, yz, zz.
   quad::Vec3f hard_iron_gauss;
   float soft_iron[6];
-  float declination_rad;         // true = magnetic + declination (east positive)
+  float declination_rad;  // true = magnetic + declination (east positive)
   ChannelRange rc[quad::kReceiverChannels];
   uint16_t esc_min_us, esc_max_us;  // the range the ESCs were taught
-  uint8_t done;                  // Done bits
-  uint8_t reserved;              // 124 bytes: a multiple of 4, so the same size on the AVR and the
-                                 // host (float alignment), which tools write images with
+  uint8_t done;                     // Done bits
+  uint8_t reserved;                 // 124 bytes: a multiple of 4, so the same size on the AVR and the
+                                    // host (float alignment), which tools write images with
 };
 static_assert(sizeof(Calibration) == 124, "the record must have the same layout on the AVR and the host");
 constexpr uint8_t kLayoutVersion = 1;
@@ -135,7 +136,7 @@ void trim_rotation(const quad::Vec3f& up, float r[9]);
 // Whether the craft sat still through a window of kStillSamples samples (1 s at 100 Hz): sums
 // and extremes, no array. Plain data (it lives in the Session's union): restart() before use.
 constexpr uint8_t kStillSamples = 100;
-constexpr float kMaxStillSpan_m_s2 = 0.6f;   // ADXL345 noise at 100 Hz is ~0.04 m/s^2 rms
+constexpr float kMaxStillSpan_m_s2 = 0.6f;  // ADXL345 noise at 100 Hz is ~0.04 m/s^2 rms
 class StillWindow {
  public:
   enum class Result : uint8_t { kCollecting, kStill, kMoved };
@@ -147,7 +148,7 @@ class StillWindow {
   // The means of the window's first and second halves (their difference shows a slow drift).
   quad::Vec3f first_half_mean() const;
   quad::Vec3f second_half_mean() const;
-  float span() const { return span_; }   // the largest axis range of the window so far
+  float span() const { return span_; }  // the largest axis range of the window so far
   void restart() { n_ = 0; }
 
  private:
@@ -194,29 +195,29 @@ class EllipsoidFit {
   void reset();
   void add(const quad::Vec3f& m_gauss);
   uint16_t count() const { return n_; }
-  uint8_t coverage() const;             // direction bins seen (of 26)
+  uint8_t coverage() const;  // direction bins seen (of 26)
   struct Result {
     bool ok;
     quad::Vec3f hard_iron_gauss;
     float soft_iron[6];
-    float field_gauss;                  // radius after W (the corrected field strength)
-    float residual;                     // RMS radial error / radius
-    float axis_ratio;                   // longest / shortest ellipsoid axis
-    bool covered;                       // every raw axis range >= 1.5 ellipsoid radii
+    float field_gauss;  // radius after W (the corrected field strength)
+    float residual;     // RMS radial error / radius
+    float axis_ratio;   // longest / shortest ellipsoid axis
+    bool covered;       // every raw axis range >= 1.5 ellipsoid radii
   };
   Result solve();  // destroys the sums
 
   static constexpr float kScale_gauss = 0.5f;
 
  private:
-  float ata_[45];   // upper triangle of D'D, row-major
+  float ata_[45];  // upper triangle of D'D, row-major
   float atb_[9];
   quad::Vec3f min_, max_;
   uint32_t bins_;
   uint16_t n_;
 };
-constexpr uint8_t kMinCoverageBins = 20;   // "cal done" or the timeout fit from here on
-constexpr uint8_t kAutoFinishBins = 24;    // the procedure fits by itself from here on
+constexpr uint8_t kMinCoverageBins = 20;  // "cal done" or the timeout fit from here on
+constexpr uint8_t kAutoFinishBins = 24;   // the procedure fits by itself from here on
 constexpr float kMaxCompassResidual = 0.05f;
 constexpr float kMaxSoftIronRatio = 1.6f;
 constexpr float kMinField_gauss = 0.1f, kMaxField_gauss = 1.5f;
@@ -250,8 +251,8 @@ Procedure gesture_of(const uint16_t pulse_us[quad::kReceiverChannels]);
 class GestureDetector {
  public:
   // Gestures count only disarmed, with channel 6 in kill and the link up. Fires once per holding.
-  Procedure update(const uint16_t pulse_us[quad::kReceiverChannels], bool armed, bool kill_switch_on,
-                   bool rc_link, uint16_t dt_ms);
+  Procedure update(const uint16_t pulse_us[quad::kReceiverChannels], bool armed, bool kill_switch_on, bool rc_link,
+                   uint16_t dt_ms);
 
  private:
   Procedure held_ = Procedure::kNone;
@@ -265,8 +266,8 @@ class GestureDetector {
 enum class CommandKind : uint8_t { kNone, kStart, kConfirm, kDone, kAbort, kShow, kDeclination, kUnknown };
 struct Command {
   CommandKind kind;
-  Procedure procedure;   // kStart
-  float value;           // kDeclination: radians
+  Procedure procedure;  // kStart
+  float value;          // kDeclination: radians
 };
 // Assembles lines a byte at a time (CR or LF ends one; overlong lines are dropped whole).
 class CommandReader {
@@ -289,27 +290,27 @@ enum class Message : uint8_t {
   kRefusedThrottleUp,
   kRefusedBusy,
   kRefusedNoSensor,
-  kHoldStill,        // level: waiting for stillness
-  kMoved,            // a still window failed: that face/level starts over
-  kFaceCaptured,     // value: face index * 16 + faces done
-  kFaceRepeated,     // value: face index
-  kCoverage,         // value: bins seen
+  kHoldStill,     // level: waiting for stillness
+  kMoved,         // a still window failed: that face/level starts over
+  kFaceCaptured,  // value: face index * 16 + faces done
+  kFaceRepeated,  // value: face index
+  kCoverage,      // value: bins seen
   kCentresTaken,
   kMoveSticks,
-  kEscRemoveProps,   // waiting for "cal confirm"
+  kEscRemoveProps,  // waiting for "cal confirm"
   kEscMaxConnectBattery,
   kEscMin,
   kDone,
-  kFailed,           // value: Failure
+  kFailed,  // value: Failure
   kTimedOut,
   kAborted,
-  kNotRunning,       // confirm/done/abort with nothing running
+  kNotRunning,  // confirm/done/abort with nothing running
   kDeclinationSet,
   kCount,
 };
 enum class Failure : uint8_t { kNone, kImplausible, kPoorFit, kCoverage, kTooFewSamples, kMoved, kNotLevel };
-const char* message_name(Message m);   // program memory
-const char* failure_name(Failure f);   // program memory
+const char* message_name(Message m);  // program memory
+const char* failure_name(Failure f);  // program memory
 
 struct Event {
   Procedure procedure;
@@ -321,16 +322,16 @@ struct Event {
 struct Inputs {
   uint32_t now_ms;
   bool armed;
-  bool throttle_low;     // safety kThrottleLow with the link up (the stick is down)
+  bool throttle_low;  // safety kThrottleLow with the link up (the stick is down)
   bool rc_link;
   const quad::ReceiverPulses* rx;
-  const quad::ImuSample* raw;   // before correction
-  uint8_t fresh;                // quad::SensorBit updated this iteration
+  const quad::ImuSample* raw;  // before correction
+  uint8_t fresh;               // quad::SensorBit updated this iteration
   uint8_t healthy;
 };
 
-struct Figures {            // of the last finished procedure, for the console
-  float residual;           // six-position: m/s^2; compass: fraction of the field
+struct Figures {   // of the last finished procedure, for the console
+  float residual;  // six-position: m/s^2; compass: fraction of the field
   float field_gauss;
   float axis_ratio;
   float trim_roll_rad, trim_pitch_rad;
@@ -352,7 +353,11 @@ class Session {
   bool esc_override(quad::MotorPulses& pulses, const Calibration& cal) const;
   // Events in order, up to kQueue pending (older ones are dropped when full).
   bool next_event(Event& e);
-  bool take_changed() { const bool c = changed_; changed_ = false; return c; }
+  bool take_changed() {
+    const bool c = changed_;
+    changed_ = false;
+    return c;
+  }
   const Figures& figures() const { return figures_; }
 
   static constexpr uint8_t kQueue = 4;
@@ -376,11 +381,11 @@ class Session {
 
   enum class EscStep : uint8_t { kConfirm, kMax, kMin };
   // One procedure at a time: their working sums share the RAM.
-  struct Six {             // also the level's (faces unused)
+  struct Six {  // also the level's (faces unused)
     StillWindow still;
-    SixPositionFit fit;   // both half-windows of each face
-    quad::Vec3f means[6]; // for the fit quality
-    uint8_t faces;        // bit per face done
+    SixPositionFit fit;    // both half-windows of each face
+    quad::Vec3f means[6];  // for the fit quality
+    uint8_t faces;         // bit per face done
   };
   struct Compass {
     EllipsoidFit fit;

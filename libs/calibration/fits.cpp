@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The fits: still windows, faces, the six-position sphere fit, the compass ellipsoid.
 #include <math.h>
 #include <string.h>
@@ -9,7 +10,9 @@ namespace {
 
 float get(const quad::Vec3f& v, uint8_t i) { return i == 0 ? v.x : i == 1 ? v.y : v.z; }
 void set(quad::Vec3f& v, uint8_t i, float x) {
-  if (i == 0) v.x = x; else if (i == 1) v.y = x; else v.z = x;
+  if (i == 0) v.x = x;
+  else if (i == 1) v.y = x;
+  else v.z = x;
 }
 float norm(const quad::Vec3f& v) { return sqrtf(v.x * v.x + v.y * v.y + v.z * v.z); }
 
@@ -61,7 +64,11 @@ void accumulate(float* ata, float* atb, const float* row, uint8_t n) {
 
 // 3x3 symmetric (xx, xy, xz, yy, yz, zz) element (i, j).
 float sym(const float s[6], uint8_t i, uint8_t j) {
-  if (i > j) { const uint8_t t = i; i = j; j = t; }
+  if (i > j) {
+    const uint8_t t = i;
+    i = j;
+    j = t;
+  }
   return s[upper(i, j, 3)];
 }
 
@@ -87,7 +94,9 @@ StillWindow::Result StillWindow::add(const quad::Vec3f& v) {
     min_ = max_ = v;
   }
   if (n_ == kStillSamples / 2) half_sum_ = sum_;
-  sum_.x += v.x; sum_.y += v.y; sum_.z += v.z;
+  sum_.x += v.x;
+  sum_.y += v.y;
+  sum_.z += v.z;
   span_ = 0;
   for (uint8_t i = 0; i < 3; ++i) {
     const float x = get(v, i);
@@ -171,7 +180,8 @@ AccelFit SixPositionFit::solve(const quad::Vec3f* points, uint8_t n) {
   f.residual_m_s2 = n ? sqrtf(ss / n) : 0.0f;
   f.ok = true;
   for (uint8_t i = 0; i < 3; ++i) {
-    if (!(fabsf(p[i]) <= kMaxAccelOffset_m_s2) || !(p[3 + i] >= kMinAccelScale && p[3 + i] <= kMaxAccelScale)) f.ok = false;
+    if (!(fabsf(p[i]) <= kMaxAccelOffset_m_s2) || !(p[3 + i] >= kMinAccelScale && p[3 + i] <= kMaxAccelScale))
+      f.ok = false;
   }
   if (!(f.residual_m_s2 <= kMaxSixPositionResidual_m_s2)) f.ok = false;
   return f;
@@ -262,7 +272,8 @@ void EllipsoidFit::add(const quad::Vec3f& m) {
     if (c > get(max_, i)) set(max_, i, c);
   }
   // Direction from the running centre (the middle of the ranges seen so far).
-  const quad::Vec3f d = {m.x - 0.5f * (min_.x + max_.x), m.y - 0.5f * (min_.y + max_.y), m.z - 0.5f * (min_.z + max_.z)};
+  const quad::Vec3f d = {m.x - 0.5f * (min_.x + max_.x), m.y - 0.5f * (min_.y + max_.y),
+                         m.z - 0.5f * (min_.z + max_.z)};
   const uint8_t b = bin_of(d);
   if (b != 0xFF) bins_ |= 1ul << (b > 13 ? b - 1 : b);
 }
@@ -342,9 +353,8 @@ EllipsoidFit::Result EllipsoidFit::solve() {
     const float half = sqrtf(s * inv) * kScale_gauss;
     if (get(max_, i) - get(min_, i) < 1.5f * half) r.covered = false;
   }
-  r.ok = r.covered && coverage() >= kMinCoverageBins && n_ >= kMinCompassSamples &&
-         r.residual <= kMaxCompassResidual && r.axis_ratio <= kMaxSoftIronRatio &&
-         r.field_gauss >= kMinField_gauss && r.field_gauss <= kMaxField_gauss;
+  r.ok = r.covered && coverage() >= kMinCoverageBins && n_ >= kMinCompassSamples && r.residual <= kMaxCompassResidual &&
+         r.axis_ratio <= kMaxSoftIronRatio && r.field_gauss >= kMinField_gauss && r.field_gauss <= kMaxField_gauss;
   return r;
 }
 

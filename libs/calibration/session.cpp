@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The session: starts, refusals, timeouts and the procedures' steps.
 #include <math.h>
 #include <string.h>
@@ -7,7 +8,7 @@
 namespace calibration {
 namespace {
 constexpr uint16_t kRcSettle_ms = 1000;
-constexpr uint16_t kRcCentreBand_us = 100;  // around the centres taken: "back at the centre"
+constexpr uint16_t kRcCentreBand_us = 100;   // around the centres taken: "back at the centre"
 constexpr uint8_t kRcCentreSamples = 25;     // frames (~0.5 s at 22 ms) for the centres
 constexpr float kCompassStep_gauss = 0.02f;  // a sample counts once the field moved this much
 
@@ -80,11 +81,17 @@ void Session::command(const Command& c, const Inputs& in, Calibration& cal) {
   switch (c.kind) {
     case CommandKind::kStart: start(c.procedure, in); break;
     case CommandKind::kAbort:
-      if (!active()) { emit(Message::kNotRunning); break; }
+      if (!active()) {
+        emit(Message::kNotRunning);
+        break;
+      }
       finish(Message::kAborted);
       break;
     case CommandKind::kConfirm:
-      if (procedure_ != Procedure::kEsc) { emit(Message::kNotRunning); break; }
+      if (procedure_ != Procedure::kEsc) {
+        emit(Message::kNotRunning);
+        break;
+      }
       update_esc(in, cal, true);
       break;
     case CommandKind::kDone:
@@ -237,8 +244,9 @@ void Session::update_compass(const Inputs& in, Calibration& cal, bool finish_now
   figures_.field_gauss = r.field_gauss;
   figures_.axis_ratio = r.axis_ratio;
   if (!r.ok) {
-    finish(Message::kFailed, !r.covered ? Failure::kCoverage : r.residual > kMaxCompassResidual ? Failure::kPoorFit
-                                                                                              : Failure::kImplausible);
+    finish(Message::kFailed, !r.covered                         ? Failure::kCoverage
+                             : r.residual > kMaxCompassResidual ? Failure::kPoorFit
+                                                                : Failure::kImplausible);
     return;
   }
   cal.hard_iron_gauss = r.hard_iron_gauss;
@@ -264,7 +272,8 @@ void Session::update_rc(const Inputs& in, Calibration& cal, bool finish_now) {
     // Wait for the sticks centred and the throttle down (the gesture leaves them at the ends).
     if (!(rx.fresh & 0x0F)) return;
     bool centred = rx.pulse_us[0] < kStickLow_us;
-    for (uint8_t i = 1; i < 4; ++i) centred = centred && rx.pulse_us[i] > kStickLow_us && rx.pulse_us[i] < kStickHigh_us;
+    for (uint8_t i = 1; i < 4; ++i)
+      centred = centred && rx.pulse_us[i] > kStickLow_us && rx.pulse_us[i] < kStickHigh_us;
     if (!centred) {
       r.centre_n = 0;
       memset(r.centre_sum, 0, sizeof r.centre_sum);
@@ -289,7 +298,8 @@ void Session::update_rc(const Inputs& in, Calibration& cal, bool finish_now) {
   for (uint8_t i = 0; i < 4; ++i) {
     ChannelRange t = r.range[i];
     done = done && plausible_stick(t, i != 0);
-    if (i != 0) back = back && rx.pulse_us[i] + kRcCentreBand_us > t.center_us && rx.pulse_us[i] < t.center_us + kRcCentreBand_us;
+    if (i != 0)
+      back = back && rx.pulse_us[i] + kRcCentreBand_us > t.center_us && rx.pulse_us[i] < t.center_us + kRcCentreBand_us;
   }
   if (!(done && back)) {
     r.settled_ms = 0;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "chirp.h"
 
 #include <math.h>
@@ -61,8 +62,7 @@ float Sweep::update(float dt_s) {
   if (!(dt_s > 0) || config_.sweep_s <= 0) return 0;
   switch (phase_) {
     case Phase::kIdle:
-    case Phase::kDone:
-      return 0;
+    case Phase::kDone: return 0;
     case Phase::kTrimBefore:
       t_phase_s_ += dt_s;
       if (t_phase_s_ >= config_.trim_hold_s) {
@@ -151,6 +151,5 @@ void Doublet::add_to(quad::Setpoints& sp) const {
 void Doublet::add_to(quad::VirtualCommands& u) const {
   if (config_.injection == Injection::kVirtualCommand) add_axis(config_.axis, output_, u);
 }
-
 
 }  // namespace chirp

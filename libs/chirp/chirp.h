@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // chirp.h - frequency-sweep and doublet excitation for system identification (the paper's
 // automated chirp, after Tischler & Remple, "Aircraft and Rotorcraft System Identification").
 //
@@ -27,9 +28,9 @@ enum class Phase : uint8_t { kIdle, kTrimBefore, kSweep, kTrimAfter, kDone };
 struct SweepConfig {
   float w_min_rad_s = 0.5f;
   float w_max_rad_s = 20.0f;
-  float sweep_s = 60.0f;       // T_rec, the sweep itself (holds not included)
-  float amplitude = 0.1f;      // in the units of the injection point (rad, rad/s or normalized)
-  float trim_hold_s = 3.0f;    // before and after the sweep
+  float sweep_s = 60.0f;     // T_rec, the sweep itself (holds not included)
+  float amplitude = 0.1f;    // in the units of the injection point (rad, rad/s or normalized)
+  float trim_hold_s = 3.0f;  // before and after the sweep
   float c1 = 4.0f;
   float c2 = 0.0187f;
   Axis axis = Axis::kRoll;
@@ -57,8 +58,8 @@ class Sweep {
 
   Phase phase() const { return phase_; }
   bool active() const { return phase_ == Phase::kTrimBefore || phase_ == Phase::kSweep || phase_ == Phase::kTrimAfter; }
-  float output() const { return output_; }              // the last update's excitation
-  float frequency_rad_s() const { return w_rad_s_; }    // 0 outside the sweep
+  float output() const { return output_; }            // the last update's excitation
+  float frequency_rad_s() const { return w_rad_s_; }  // 0 outside the sweep
   float sweep_time_s() const { return t_sweep_s_; }
 
   // Adds the last output to the configured axis, if the injection point matches.
@@ -68,8 +69,8 @@ class Sweep {
  private:
   SweepConfig config_;
   Phase phase_ = Phase::kIdle;
-  float t_phase_s_ = 0;   // time in the current phase
-  float t_sweep_s_ = 0;   // time into the sweep
+  float t_phase_s_ = 0;  // time in the current phase
+  float t_sweep_s_ = 0;  // time into the sweep
   float theta_rad_ = 0;
   float w_rad_s_ = 0;
   // exp(C1 t / T_rec) advanced by a cached per-step ratio and recomputed exactly every

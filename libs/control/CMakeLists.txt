@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # libs/control: the controller interface and the swappable control laws.
 #
 # =============================================================================================

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // control_law.h - the contract of a control law, the seam a researcher replaces.
 //
 // A law is a class (no virtual functions: the AVR keeps vtables in RAM, and the firmware calls

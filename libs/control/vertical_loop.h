@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // vertical_loop.h - the height and climb-rate loops a law uses for Setpoints::vertical_mode
 // kAltitude and kClimbRate (quad_types.h). Shared by the shipped laws so the vertical axis flies
 // the same whatever attitude law is chosen; a law of one's own may close its own loop instead, or
@@ -21,32 +22,35 @@
 namespace control {
 
 struct VerticalLoopConfig {
-  float height_gain_1_s = 1.0f;       // ArduCopter PSC_POSZ_P
-  float max_climb_m_s = 2.5f;         // ArduCopter PILOT_SPEED_UP 250 cm/s
-  float max_descent_m_s = 2.5f;       // PILOT_SPEED_DN 0 = PILOT_SPEED_UP
+  float height_gain_1_s = 1.0f;  // ArduCopter PSC_POSZ_P
+  float max_climb_m_s = 2.5f;    // ArduCopter PILOT_SPEED_UP 250 cm/s
+  float max_descent_m_s = 2.5f;  // PILOT_SPEED_DN 0 = PILOT_SPEED_UP
   // Near hover one unit of collective is ~2 g / hover_collective (~40 m/s^2): 0.08 per m/s is a
   // climb-rate loop of ~3 rad/s, well inside the attitude loops and the baro filter's 0.5 rad/s.
   float rate_gain_per_m_s = 0.08f;
   float rate_integral_gain_per_m = 0.06f;
-  float integral_limit = 0.2f;        // collective the integral may add or take (0..1 units)
+  float integral_limit = 0.2f;  // collective the integral may add or take (0..1 units)
 };
 
 class VerticalLoop {
  public:
-  void configure(const VerticalLoopConfig& c) { config_ = c; integral_ = 0.0f; }
+  void configure(const VerticalLoopConfig& c) {
+    config_ = c;
+    integral_ = 0.0f;
+  }
   void reset() { integral_ = 0.0f; }
   float integral() const { return integral_; }
 
   // U1 for sp's vertical mode. integrate: the law's integrators run (not held).
   float update(const quad::AttitudeState& s, const quad::Setpoints& sp, float dt_s, bool integrate) {
     const float ff = isfinite(sp.collective) ? clamp(sp.collective, 0.0f, 1.0f) : 0.0f;
-    if (sp.vertical_mode == quad::VerticalMode::kCollective || !isfinite(s.altitude_m) ||
-        !isfinite(s.climb_rate_m_s)) {
+    if (sp.vertical_mode == quad::VerticalMode::kCollective || !isfinite(s.altitude_m) || !isfinite(s.climb_rate_m_s)) {
       integral_ = 0.0f;
       return ff;
     }
     float rate_sp = sp.climb_rate_m_s;
-    if (sp.vertical_mode == quad::VerticalMode::kAltitude) rate_sp += config_.height_gain_1_s * (sp.altitude_m - s.altitude_m);
+    if (sp.vertical_mode == quad::VerticalMode::kAltitude)
+      rate_sp += config_.height_gain_1_s * (sp.altitude_m - s.altitude_m);
     rate_sp = clamp(rate_sp, -config_.max_descent_m_s, config_.max_climb_m_s);
     const float e = rate_sp - s.climb_rate_m_s;
     if (integrate) {

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // filters.h - the low-pass filters the paper tried on accelerometer, gyro and throttle: a
 // first-order low-pass and a second-order Butterworth, both designed at init from a cut-off
 // frequency and the sample rate by the bilinear transform with pre-warping, so the -3 dB point

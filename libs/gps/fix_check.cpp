@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // fix_check.cpp - whether the receiver's fix is good enough to start a mission (gps.h).
 #include "gps.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // geodesy.cpp - great-circle distance and course, compass names, local tangent-plane offsets.
 //
 // Everything is float (double is float on the AVR), so the formulas are chosen for float:
@@ -15,18 +16,18 @@ namespace {
 
 constexpr float kPi = 3.14159265f;
 constexpr float kRadPerE7 = kPi / 180.0f / 1e7f;
-constexpr float kMetresPerE7 = kEarthRadiusM * kRadPerE7;   // 1.11195 cm along a meridian
+constexpr float kMetresPerE7 = kEarthRadiusM * kRadPerE7;  // 1.11195 cm along a meridian
 
 // b - a of two latitudes, exact for any two valid ones (|diff| <= 1.8e9 < 2^31); wraps rather
 // than overflows for garbage.
 int32_t lat_diff_e7(int32_t a, int32_t b) { return (int32_t)((uint32_t)b - (uint32_t)a); }
 
 int32_t round_to_i32(float x) {
-  if (!(x > -1.8e9f && x < 1.8e9f)) return 0;   // NaN or beyond half a turn: no change
+  if (!(x > -1.8e9f && x < 1.8e9f)) return 0;  // NaN or beyond half a turn: no change
   return x >= 0 ? (int32_t)(x + 0.5f) : -(int32_t)(-x + 0.5f);
 }
 
-char cardinal_letter(uint8_t quarter) {   // 0 N, 1 E, 2 S, 3 W
+char cardinal_letter(uint8_t quarter) {  // 0 N, 1 E, 2 S, 3 W
   return quarter == 0 ? 'N' : quarter == 1 ? 'E' : quarter == 2 ? 'S' : 'W';
 }
 
@@ -46,7 +47,7 @@ float distance_between_m(const Location& from, const Location& to) {
   const float s_lat = sinf(0.5f * dlat);
   const float s_lon = sinf(0.5f * dlon);
   const float cos_product = cosf((float)from.lat_e7 * kRadPerE7) * cosf((float)to.lat_e7 * kRadPerE7);
-  float h = s_lat * s_lat + cos_product * s_lon * s_lon;   // haversine of the central angle
+  float h = s_lat * s_lat + cos_product * s_lon * s_lon;  // haversine of the central angle
   if (h > 1.0f) h = 1.0f;
   if (h < 0.0f) h = 0.0f;
   return 2.0f * kEarthRadiusM * atan2f(sqrtf(h), sqrtf(1.0f - h));
@@ -71,7 +72,7 @@ float course_to_deg(const Location& from, const Location& to) {
 
 uint8_t cardinal_index(float course_deg) {
   float c = fmodf(course_deg, 360.0f);
-  if (!(c == c)) return 0;   // NaN, infinity
+  if (!(c == c)) return 0;  // NaN, infinity
   if (c < 0.0f) c += 360.0f;
   return (uint8_t)((uint8_t)((c + 11.25f) * (1.0f / 22.5f)) & 15u);
 }
@@ -79,12 +80,12 @@ uint8_t cardinal_index(float course_deg) {
 void cardinal(float course_deg, char out[4]) {
   const uint8_t i = cardinal_index(course_deg);
   uint8_t n = 0;
-  if ((i & 3u) == 0) {   // N E S W
+  if ((i & 3u) == 0) {  // N E S W
     out[n++] = cardinal_letter((uint8_t)(i / 4u));
-  } else if ((i & 3u) == 2) {   // NE SE SW NW
+  } else if ((i & 3u) == 2) {  // NE SE SW NW
     out[n++] = (i == 2 || i == 14) ? 'N' : 'S';
     out[n++] = (i == 2 || i == 6) ? 'E' : 'W';
-  } else {   // NNE ENE ESE SSE SSW WSW WNW NNW: the nearer cardinal, then the intercardinal
+  } else {  // NNE ENE ESE SSE SSW WSW WNW NNW: the nearer cardinal, then the intercardinal
     const uint8_t inter = (uint8_t)((i / 4u) * 4u + 2u);
     out[n++] = cardinal_letter((uint8_t)(((i + 2u) / 4u) & 3u));
     out[n++] = (inter == 2 || inter == 14) ? 'N' : 'S';
@@ -107,8 +108,7 @@ void LocalFrame::set_origin(const Location& origin) {
 void LocalFrame::to_ne_m(const Location& p, float& north_m, float& east_m) const {
   const float dlat_e7 = (float)lat_diff_e7(origin_.lat_e7, p.lat_e7);
   north_m = dlat_e7 * kMetresPerE7;
-  east_m = (float)wrap_lon_diff_e7(origin_.lon_e7, p.lon_e7) * m_per_e7_east_ *
-           (1.0f + east_slope_per_e7_ * dlat_e7);
+  east_m = (float)wrap_lon_diff_e7(origin_.lon_e7, p.lon_e7) * m_per_e7_east_ * (1.0f + east_slope_per_e7_ * dlat_e7);
 }
 
 Location LocalFrame::from_ne_m(float north_m, float east_m) const {

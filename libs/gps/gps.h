@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // gps.h - NMEA 0183 parsing (TinyGPS++-style, hardened) and spherical geodesy for the GPS
 // receiver on USART2 (the paper's GlobalSat EM-406a, SiRF III, 4800 baud).
 //
@@ -30,38 +31,38 @@ namespace gps {
 constexpr int32_t kE7PerDegree = 10000000;
 
 struct Location {
-  int32_t lat_e7;   // latitude, 1e-7 degree, north positive
-  int32_t lon_e7;   // longitude, 1e-7 degree, east positive
+  int32_t lat_e7;  // latitude, 1e-7 degree, north positive
+  int32_t lon_e7;  // longitude, 1e-7 degree, east positive
 };
 
 struct UtcTime {
   uint8_t hour;
   uint8_t minute;
-  uint8_t second;         // 0..60 (60 only in a leap second)
-  uint16_t millisecond;   // from the fraction of the seconds field (0 when it has none)
+  uint8_t second;        // 0..60 (60 only in a leap second)
+  uint16_t millisecond;  // from the fraction of the seconds field (0 when it has none)
 };
 
 struct UtcDate {
-  uint16_t year;    // 2-digit NMEA year: 80..99 -> 1980..1999, 00..79 -> 2000..2079
-  uint8_t month;    // 1..12
-  uint8_t day;      // 1..31
+  uint16_t year;  // 2-digit NMEA year: 80..99 -> 1980..1999, 00..79 -> 2000..2079
+  uint8_t month;  // 1..12
+  uint8_t day;    // 1..31
 };
 
 // Which values a sentence can carry; each has valid / updated / age.
 enum Item : uint8_t {
-  kLocation = 0,   // GGA/GNS (quality >= 1), RMC/GLL (status A, mode not N): a position the
-                   // receiver reports, which may be estimated or simulated (see has_fix())
-  kAltitude,       // GGA, GNS: metres above mean sea level (with a position)
-  kSpeed,          // RMC, VTG: speed over ground
-  kCourse,         // RMC, VTG: course over ground, true
-  kHdop,           // GGA, GNS, GSA
-  kSatellites,     // GGA, GNS: satellites used
-  kFixQuality,     // GGA quality digit, or the RMC/GLL/GNS mode letter mapped onto it
-  kFixMode,        // GSA: 1 = no fix, 2 = 2D, 3 = 3D
-  kDate,           // RMC
-  kTime,           // GGA, RMC, GLL, GNS: UTC time of day
-  kVariation,      // RMC: magnetic variation with its direction (an out-of-range value, such as
-                   // the 999.9 some receivers send for "unknown", leaves it unknown)
+  kLocation = 0,  // GGA/GNS (quality >= 1), RMC/GLL (status A, mode not N): a position the
+                  // receiver reports, which may be estimated or simulated (see has_fix())
+  kAltitude,      // GGA, GNS: metres above mean sea level (with a position)
+  kSpeed,         // RMC, VTG: speed over ground
+  kCourse,        // RMC, VTG: course over ground, true
+  kHdop,          // GGA, GNS, GSA
+  kSatellites,    // GGA, GNS: satellites used
+  kFixQuality,    // GGA quality digit, or the RMC/GLL/GNS mode letter mapped onto it
+  kFixMode,       // GSA: 1 = no fix, 2 = 2D, 3 = 3D
+  kDate,          // RMC
+  kTime,          // GGA, RMC, GLL, GNS: UTC time of day
+  kVariation,     // RMC: magnetic variation with its direction (an out-of-range value, such as
+                  // the 999.9 some receivers send for "unknown", leaves it unknown)
   kItemCount
 };
 
@@ -73,7 +74,7 @@ enum FixQuality : uint8_t {
   kQualityPps = 3,
   kQualityRtkFixed = 4,
   kQualityRtkFloat = 5,
-  kQualityEstimated = 6,   // dead reckoning
+  kQualityEstimated = 6,  // dead reckoning
   kQualityManual = 7,
   kQualitySimulation = 8,
 };
@@ -91,21 +92,21 @@ constexpr uint8_t kMaxConstellations = 6;
 // failed_checksum, overlong, torn; every passed one in at most one of malformed,
 // unsupported_talker, unsupported_type (the rest were parsed).
 struct Counters {
-  uint32_t chars;             // every byte handed to encode()
-  uint32_t passed_checksum;   // sentences (any type) whose checksum matched
-  uint32_t failed_checksum;   // a '*hh' that did not match, or was not two hex digits + CR/LF
-  uint32_t with_fix;          // GGA/RMC/GLL/GNS that passed, were well-formed and reported a
-                              // real satellite fix (has_fix())
-  uint32_t malformed;         // checksum matched but a field failed its syntax check: nothing committed
-  uint32_t impossible_no_fix; // a well-formed sentence that reports no fix and carries a position
-                              // no receiver could measure (60 minutes, latitude 91): the position
-                              // is dropped, the rest committed; not counted as malformed
+  uint32_t chars;               // every byte handed to encode()
+  uint32_t passed_checksum;     // sentences (any type) whose checksum matched
+  uint32_t failed_checksum;     // a '*hh' that did not match, or was not two hex digits + CR/LF
+  uint32_t with_fix;            // GGA/RMC/GLL/GNS that passed, were well-formed and reported a
+                                // real satellite fix (has_fix())
+  uint32_t malformed;           // checksum matched but a field failed its syntax check: nothing committed
+  uint32_t impossible_no_fix;   // a well-formed sentence that reports no fix and carries a position
+                                // no receiver could measure (60 minutes, latitude 91): the position
+                                // is dropped, the rest committed; not counted as malformed
   uint32_t unsupported_talker;  // checksum matched, but not a GNSS talker (proprietary $P...,
                                 // another instrument): checked and counted only
   uint32_t unsupported_type;    // GNSS talker, sentence type not parsed here (GSV, ZDA, ...)
-  uint32_t overlong;          // longer than kMaxSentenceChars: dropped
-  uint32_t torn;              // broken off before the checksum: a new '$', a line end without
-                              // '*hh', or a byte that is not printable ASCII
+  uint32_t overlong;            // longer than kMaxSentenceChars: dropped
+  uint32_t torn;                // broken off before the checksum: a new '$', a line end without
+                                // '*hh', or a byte that is not printable ASCII
 };
 
 // ---- the parser --------------------------------------------------------------------------------
@@ -114,7 +115,7 @@ class NmeaParser {
   // From '$' to the last checksum digit. NMEA 0183 allows 82 including CR LF, but survey
   // receivers (the Trimble capture in the tests, 91 characters) exceed it.
   static constexpr uint8_t kMaxSentenceChars = 120;
-  static constexpr uint32_t kNever = 0xFFFFFFFFUL;   // age of a value never received
+  static constexpr uint32_t kNever = 0xFFFFFFFFUL;  // age of a value never received
 
   NmeaParser() { reset(); }
   // Forgets all values, counters and any partial sentence.
@@ -144,9 +145,9 @@ class NmeaParser {
   float altitude_m() const { return (float)altitude_mm_ * 0.001f; }
   uint32_t speed_knots_e3() const { return speed_knots_e3_; }
   float speed_m_s() const { return (float)speed_knots_e3_ * (1852.0f / 3600.0f / 1000.0f); }
-  uint16_t course_cdeg() const { return course_cdeg_; }   // 0..35999
+  uint16_t course_cdeg() const { return course_cdeg_; }  // 0..35999
   float course_deg() const { return (float)course_cdeg_ * 0.01f; }
-  uint16_t hdop_e2() const { return hdop_e2_; }            // saturates at 655.35
+  uint16_t hdop_e2() const { return hdop_e2_; }  // saturates at 655.35
   float hdop() const { return (float)hdop_e2_ * 0.01f; }
   uint8_t satellites() const { return satellites_; }
   uint8_t fix_quality() const { return fix_quality_; }
@@ -171,14 +172,14 @@ class NmeaParser {
   // One field being read, digit by digit (no text buffer). Internal: public only so that the
   // parser's helper functions in nmea.cpp can take it.
   struct Term {
-    uint32_t int_value;     // integer digits (first 9 only: longer fields fail every check)
-    uint32_t frac_value;    // the first 8 fraction digits
-    uint8_t int_digits;     // saturating counts
+    uint32_t int_value;   // integer digits (first 9 only: longer fields fail every check)
+    uint32_t frac_value;  // the first 8 fraction digits
+    uint8_t int_digits;   // saturating counts
     uint8_t frac_digits;
     uint8_t length;
-    char first;             // first character (the letter of a flag field)
-    uint8_t flags;          // kTermNegative | kTermDot | kTermBad
-    char letters[kMaxConstellations];   // non-digit characters at positions 0..5 (GNS modes)
+    char first;                        // first character (the letter of a flag field)
+    uint8_t flags;                     // kTermNegative | kTermDot | kTermBad
+    char letters[kMaxConstellations];  // non-digit characters at positions 0..5 (GNS modes)
   };
 
  private:
@@ -230,16 +231,16 @@ class NmeaParser {
     uint8_t satellites;
     uint8_t fix_quality;
     uint8_t fix_mode;
-    char status;            // RMC/GLL status A/V, 0 if empty
-    char mode;              // RMC/VTG/GLL mode letter, GNS best mode letter; 0 if absent or empty
-    char rmc_letter11;      // RMC field 11: the variation's E/W, or (SiRF) the mode letter
-    bool variation_given;   // RMC field 10 was not empty
-    uint16_t variation_cdeg;   // its magnitude, valid if present has bit(kVariation)
+    char status;              // RMC/GLL status A/V, 0 if empty
+    char mode;                // RMC/VTG/GLL mode letter, GNS best mode letter; 0 if absent or empty
+    char rmc_letter11;        // RMC field 11: the variation's E/W, or (SiRF) the mode letter
+    bool variation_given;     // RMC field 10 was not empty
+    uint16_t variation_cdeg;  // its magnitude, valid if present has bit(kVariation)
     UtcDate date;
     UtcTime time;
-    uint16_t present;       // bit(Item) of the values the sentence carried
-    uint8_t pair_flags;     // latitude/hemisphere and longitude/hemisphere seen, impossible value
-    char modes[kMaxConstellations + 1];   // GNS
+    uint16_t present;                    // bit(Item) of the values the sentence carried
+    uint8_t pair_flags;                  // latitude/hemisphere and longitude/hemisphere seen, impossible value
+    char modes[kMaxConstellations + 1];  // GNS
   } staged_;
 
   // the sentence being read
@@ -271,9 +272,9 @@ void ground_velocity_ne_m_s(const NmeaParser& parser, float& north_m_s, float& e
 // ---- is the fix good enough to start a mission? ------------------------------------------------
 // What a mission start asks of the receiver; the numbers live in firmware/config.h.
 struct FixRequirement {
-  uint8_t min_satellites;   // satellites used in the solution
-  uint16_t max_hdop_e2;     // HDOP * 100
-  uint32_t max_age_ms;      // every value checked must be younger than this
+  uint8_t min_satellites;  // satellites used in the solution
+  uint16_t max_hdop_e2;    // HDOP * 100
+  uint32_t max_age_ms;     // every value checked must be younger than this
 };
 
 // Why a fix is not good enough: a bitmask of these (0 = good enough).
@@ -299,7 +300,7 @@ float distance_between_m(const Location& from, const Location& to);
 // Initial great-circle course from `from` to `to`, degrees clockwise from true north, [0, 360).
 float course_to_deg(const Location& from, const Location& to);
 // 16-point compass name ("N", "NNE", ... "NNW") of a course, written NUL-terminated into out.
-uint8_t cardinal_index(float course_deg);   // 0 = N, 1 = NNE, ... 15 = NNW
+uint8_t cardinal_index(float course_deg);  // 0 = N, 1 = NNE, ... 15 = NNW
 void cardinal(float course_deg, char out[4]);
 
 // Longitude difference b - a in 1e-7 degree, wrapped into [-180, 180) degrees.
@@ -320,8 +321,8 @@ class LocalFrame {
 
  private:
   Location origin_ = {0, 0};
-  float m_per_e7_east_ = 0;       // metres per 1e-7 degree of longitude at the origin's latitude
-  float east_slope_per_e7_ = 0;   // relative change of that scale per 1e-7 degree of latitude / 2
+  float m_per_e7_east_ = 0;      // metres per 1e-7 degree of longitude at the origin's latitude
+  float east_slope_per_e7_ = 0;  // relative change of that scale per 1e-7 degree of latitude / 2
   bool has_origin_ = false;
 };
 

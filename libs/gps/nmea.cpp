@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // nmea.cpp - the streaming NMEA 0183 parser (see gps.h for the rules it enforces).
 #include "gps.h"
 
@@ -8,16 +9,16 @@ using Term = NmeaParser::Term;
 
 constexpr uint8_t kTermNegative = 1u << 0;
 constexpr uint8_t kTermDot = 1u << 1;
-constexpr uint8_t kTermBad = 1u << 2;   // a character no number allows here
+constexpr uint8_t kTermBad = 1u << 2;  // a character no number allows here
 
 constexpr uint8_t kLatValue = 1u << 0;
 constexpr uint8_t kLatHemisphere = 1u << 1;
 constexpr uint8_t kLonValue = 1u << 2;
 constexpr uint8_t kLonHemisphere = 1u << 3;
 constexpr uint8_t kWholePosition = kLatValue | kLatHemisphere | kLonValue | kLonHemisphere;
-constexpr uint8_t kPositionImpossible = 1u << 4;   // a latitude/longitude well formed but out of range
+constexpr uint8_t kPositionImpossible = 1u << 4;  // a latitude/longitude well formed but out of range
 
-constexpr uint8_t kIntDigitsKept = 9;    // 999,999,999 fits a uint32 with room for one more digit
+constexpr uint8_t kIntDigitsKept = 9;  // 999,999,999 fits a uint32 with room for one more digit
 constexpr uint8_t kFracDigitsKept = 8;
 
 // Fewest fields (the name included) a well-formed sentence has: GGA ends with the DGPS station
@@ -156,7 +157,7 @@ bool parse_course(const Term& t, uint16_t& out) {
 }
 
 bool parse_speed(const Term& t, uint32_t& knots_e3) {
-  if (!is_number(t, 4, false)) return false;   // below 10,000 knots
+  if (!is_number(t, 4, false)) return false;  // below 10,000 knots
   knots_e3 = scaled(t, 3);
   return true;
 }
@@ -245,7 +246,7 @@ uint32_t time_of_day_ms(const UtcTime& t) {
 
 }  // namespace
 
-constexpr uint8_t NmeaParser::kMaxSentenceChars;   // C++14: odr-used constants need a definition
+constexpr uint8_t NmeaParser::kMaxSentenceChars;  // C++14: odr-used constants need a definition
 constexpr uint32_t NmeaParser::kNever;
 
 void NmeaParser::reset() {
@@ -311,7 +312,7 @@ bool NmeaParser::encode(uint8_t c, uint32_t now_ms) {
 
   const bool line_end = (c == '\r' || c == '\n');
   if (!line_end) {
-    if (c < 0x20 || c > 0x7E) {   // line noise: NMEA is printable ASCII
+    if (c < 0x20 || c > 0x7E) {  // line noise: NMEA is printable ASCII
       ++counters_.torn;
       state_ = kIdle;
       return false;
@@ -325,7 +326,7 @@ bool NmeaParser::encode(uint8_t c, uint32_t now_ms) {
 
   switch (state_) {
     case kBody:
-      if (line_end) {   // no checksum: never trusted
+      if (line_end) {  // no checksum: never trusted
         ++counters_.torn;
         state_ = kIdle;
       } else if (c == '*') {
@@ -363,8 +364,7 @@ bool NmeaParser::encode(uint8_t c, uint32_t now_ms) {
       }
       ++counters_.passed_checksum;
       return commit(now_ms);
-    case kIdle:
-      break;
+    case kIdle: break;
   }
   return false;
 }
@@ -420,7 +420,8 @@ void NmeaParser::field_gga(uint8_t index) {
   if (is_empty(t)) return;
   switch (index) {
     case 1:
-      if (parse_time(t, s.time)) s.present |= bit(kTime); else field_error_ = true;
+      if (parse_time(t, s.time)) s.present |= bit(kTime);
+      else field_error_ = true;
       break;
     case 2: field_latitude(t); break;
     case 3: field_hemisphere(t, 'N', 'S', kLatHemisphere, s.location.lat_e7); break;
@@ -443,10 +444,11 @@ void NmeaParser::field_gga(uint8_t index) {
       }
       break;
     case 8:
-      if (parse_dop(t, s.hdop_e2)) s.present |= bit(kHdop); else field_error_ = true;
+      if (parse_dop(t, s.hdop_e2)) s.present |= bit(kHdop);
+      else field_error_ = true;
       break;
     case 9:
-      if (is_number(t, 5, true)) {   // -99999.999 .. 99999.999 m
+      if (is_number(t, 5, true)) {  // -99999.999 .. 99999.999 m
         int32_t mm = (int32_t)scaled(t, 3);
         s.altitude_mm = (t.flags & kTermNegative) ? -mm : mm;
         s.present |= bit(kAltitude);
@@ -458,17 +460,16 @@ void NmeaParser::field_gga(uint8_t index) {
     case 12:
       if (!is_letter(t, 'M')) field_error_ = true;
       break;
-    case 11:   // geoid separation: checked, not kept
+    case 11:  // geoid separation: checked, not kept
       if (!is_number(t, 5, true)) field_error_ = true;
       break;
-    case 13:   // age of the DGPS correction, s
+    case 13:  // age of the DGPS correction, s
       if (!is_number(t, 4, false)) field_error_ = true;
       break;
-    case 14:   // DGPS station id 0000..1023
+    case 14:  // DGPS station id 0000..1023
       if (!is_integer(t, 4)) field_error_ = true;
       break;
-    default:
-      break;   // later NMEA versions may append fields
+    default: break;  // later NMEA versions may append fields
   }
 }
 
@@ -478,27 +479,32 @@ void NmeaParser::field_rmc(uint8_t index) {
   if (is_empty(t)) return;
   switch (index) {
     case 1:
-      if (parse_time(t, s.time)) s.present |= bit(kTime); else field_error_ = true;
+      if (parse_time(t, s.time)) s.present |= bit(kTime);
+      else field_error_ = true;
       break;
     case 2:
-      if (is_letter(t, 'A') || is_letter(t, 'V')) s.status = t.first; else field_error_ = true;
+      if (is_letter(t, 'A') || is_letter(t, 'V')) s.status = t.first;
+      else field_error_ = true;
       break;
     case 3:
     case 4:
     case 5:
     case 6:
-      field_gga((uint8_t)(index - 1));   // same latitude/longitude fields, one position later
+      field_gga((uint8_t)(index - 1));  // same latitude/longitude fields, one position later
       break;
     case 7:
-      if (parse_speed(t, s.speed_knots_e3)) s.present |= bit(kSpeed); else field_error_ = true;
+      if (parse_speed(t, s.speed_knots_e3)) s.present |= bit(kSpeed);
+      else field_error_ = true;
       break;
     case 8:
-      if (parse_course(t, s.course_cdeg)) s.present |= bit(kCourse); else field_error_ = true;
+      if (parse_course(t, s.course_cdeg)) s.present |= bit(kCourse);
+      else field_error_ = true;
       break;
     case 9:
-      if (parse_date(t, s.date)) s.present |= bit(kDate); else field_error_ = true;
+      if (parse_date(t, s.date)) s.present |= bit(kDate);
+      else field_error_ = true;
       break;
-    case 10:   // magnetic variation 0..180: a number beyond (999.9 = unknown) is no variation
+    case 10:  // magnetic variation 0..180: a number beyond (999.9 = unknown) is no variation
       if (is_number(t, 3, false)) {
         s.variation_given = true;
         uint32_t cdeg = scaled(t, 2);
@@ -510,19 +516,19 @@ void NmeaParser::field_rmc(uint8_t index) {
         field_error_ = true;
       }
       break;
-    case 11: {   // E/W, or the mode letter of a SiRF receiver (which leaves the E/W out): commit() decides
+    case 11: {  // E/W, or the mode letter of a SiRF receiver (which leaves the E/W out): commit() decides
       char mode;
-      if (is_letter(t, 'W') || is_letter_mode(t, mode)) s.rmc_letter11 = t.first; else field_error_ = true;
+      if (is_letter(t, 'W') || is_letter_mode(t, mode)) s.rmc_letter11 = t.first;
+      else field_error_ = true;
       break;
     }
     case 12:
       if (!is_letter_mode(t, s.mode)) field_error_ = true;
       break;
-    case 13:   // NMEA 4.1 navigational status: safe, caution, unsafe, not valid
+    case 13:  // NMEA 4.1 navigational status: safe, caution, unsafe, not valid
       if (!is_letter(t, 'S') && !is_letter(t, 'C') && !is_letter(t, 'U') && !is_letter(t, 'V')) field_error_ = true;
       break;
-    default:
-      break;
+    default: break;
   }
 }
 
@@ -532,12 +538,13 @@ void NmeaParser::field_vtg(uint8_t index) {
   if (is_empty(t)) return;
   switch (index) {
     case 1:
-      if (parse_course(t, s.course_cdeg)) s.present |= bit(kCourse); else field_error_ = true;
+      if (parse_course(t, s.course_cdeg)) s.present |= bit(kCourse);
+      else field_error_ = true;
       break;
     case 2:
       if (!is_letter(t, 'T')) field_error_ = true;
       break;
-    case 3: {   // course, magnetic
+    case 3: {  // course, magnetic
       uint16_t magnetic_cdeg;
       if (!parse_course(t, magnetic_cdeg)) field_error_ = true;
       break;
@@ -546,12 +553,13 @@ void NmeaParser::field_vtg(uint8_t index) {
       if (!is_letter(t, 'M')) field_error_ = true;
       break;
     case 5:
-      if (parse_speed(t, s.speed_knots_e3)) s.present |= bit(kSpeed); else field_error_ = true;
+      if (parse_speed(t, s.speed_knots_e3)) s.present |= bit(kSpeed);
+      else field_error_ = true;
       break;
     case 6:
       if (!is_letter(t, 'N')) field_error_ = true;
       break;
-    case 7:   // km/h: checked, not kept (the knots are exact, this is a rounded copy)
+    case 7:  // km/h: checked, not kept (the knots are exact, this is a rounded copy)
       if (!is_number(t, 5, false)) field_error_ = true;
       break;
     case 8:
@@ -560,8 +568,7 @@ void NmeaParser::field_vtg(uint8_t index) {
     case 9:
       if (!is_letter_mode(t, s.mode)) field_error_ = true;
       break;
-    default:
-      break;
+    default: break;
   }
 }
 
@@ -578,14 +585,15 @@ void NmeaParser::field_gsa(uint8_t index) {
     } else {
       field_error_ = true;
     }
-  } else if (index <= 14) {   // satellite ids used in the solution
+  } else if (index <= 14) {  // satellite ids used in the solution
     if (!is_integer(t, 3)) field_error_ = true;
-  } else if (index == 15 || index == 17) {   // PDOP, VDOP: checked, not kept
+  } else if (index == 15 || index == 17) {  // PDOP, VDOP: checked, not kept
     uint16_t dop;
     if (!parse_dop(t, dop)) field_error_ = true;
   } else if (index == 16) {
-    if (parse_dop(t, s.hdop_e2)) s.present |= bit(kHdop); else field_error_ = true;
-  } else if (index == 18) {   // NMEA 4.1 GNSS system id
+    if (parse_dop(t, s.hdop_e2)) s.present |= bit(kHdop);
+    else field_error_ = true;
+  } else if (index == 18) {  // NMEA 4.1 GNSS system id
     if (!is_integer(t, 2)) field_error_ = true;
   }
 }
@@ -593,13 +601,13 @@ void NmeaParser::field_gsa(uint8_t index) {
 void NmeaParser::field_gll(uint8_t index) {
   if (is_empty(term_)) return;
   if (index <= 4) {
-    field_gga((uint8_t)(index + 1));   // latitude and longitude: GGA's fields, one place earlier
+    field_gga((uint8_t)(index + 1));  // latitude and longitude: GGA's fields, one place earlier
   } else if (index == 5) {
-    field_gga(1);   // time
+    field_gga(1);  // time
   } else if (index == 6) {
-    field_rmc(2);   // status A/V
+    field_rmc(2);  // status A/V
   } else if (index == 7) {
-    field_vtg(9);   // mode letter
+    field_vtg(9);  // mode letter
   }
 }
 
@@ -608,7 +616,7 @@ void NmeaParser::field_gns(uint8_t index) {
   Staged& s = staged_;
   if (is_empty(t)) return;
   switch (index) {
-    case 6: {   // one mode letter per constellation; the best one is the sentence's mode
+    case 6: {  // one mode letter per constellation; the best one is the sentence's mode
       if (t.int_digits != 0 || (t.flags & (kTermDot | kTermNegative)) || t.length > kMaxConstellations) {
         field_error_ = true;
         break;
@@ -634,16 +642,16 @@ void NmeaParser::field_gns(uint8_t index) {
     case 9:
     case 11:
     case 12:
-      field_gga(index);   // satellites, HDOP, altitude, DGPS age and station: as in GGA
+      field_gga(index);  // satellites, HDOP, altitude, DGPS age and station: as in GGA
       break;
-    case 10:   // geoid separation, without GGA's unit field
+    case 10:  // geoid separation, without GGA's unit field
       field_gga(11);
       break;
-    case 13:   // NMEA 4.1 navigational status, as in RMC
+    case 13:  // NMEA 4.1 navigational status, as in RMC
       field_rmc(13);
       break;
     default:
-      if (index <= 5) field_gga(index);   // time, latitude, longitude as in GGA
+      if (index <= 5) field_gga(index);  // time, latitude, longitude as in GGA
       break;
   }
 }
@@ -660,7 +668,7 @@ bool NmeaParser::commit(uint32_t now_ms) {
     case Sentence::kGsa: min_fields = kMinFieldsGsa; break;
     case Sentence::kGll: min_fields = kMinFieldsGll; break;
     case Sentence::kGns: min_fields = kMinFieldsGns; break;
-    default:   // checked and counted, not parsed
+    default:  // checked and counted, not parsed
       if (talker_ == Talker::kOther) {
         ++counters_.unsupported_talker;
       } else {
@@ -679,7 +687,7 @@ bool NmeaParser::commit(uint32_t now_ms) {
     const char letter = s.rmc_letter11;
     const bool direction = letter == 'W' || (letter == 'E' && (field_index_ > kMinFieldsRmc || s.variation_given));
     if (letter != 0 && !direction) {
-      if (field_index_ > kMinFieldsRmc) ok = false;   // a mode letter where the E/W must be
+      if (field_index_ > kMinFieldsRmc) ok = false;  // a mode letter where the E/W must be
       s.mode = letter;
     }
     // A variation without its direction has no sign: unknown.
@@ -708,8 +716,7 @@ bool NmeaParser::commit(uint32_t now_ms) {
       claims = s.mode != 0 && s.mode != 'N';
       real = claims && is_measured_fix(quality_of_mode(s.mode)) && (s.present & bit(kSatellites)) && s.satellites > 0;
       break;
-    default:
-      break;
+    default: break;
   }
   // A position claimed must be whole and possible; an impossible one in a no-fix sentence is
   // what some receivers print while they search: no position, not a broken sentence.
@@ -722,7 +729,7 @@ bool NmeaParser::commit(uint32_t now_ms) {
 
   uint16_t carried = s.present;
   if (sentence_ == Sentence::kVtg || sentence_ == Sentence::kGsa) {
-    if (s.mode == 'N') carried = 0;   // VTG "data not valid"
+    if (s.mode == 'N') carried = 0;  // VTG "data not valid"
   } else {
     if (claims) {
       carried |= bit(kLocation);

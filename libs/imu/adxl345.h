@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // adxl345.h - Analog Devices ADXL345 accelerometer on I2C (datasheet Rev. E register map).
 //
 // init: DEVID must read 0xE5; then BW_RATE, DATA_FORMAT (full resolution, range) and POWER_CTL
@@ -29,11 +30,10 @@ class Adxl345 : public TriaxialSensor {
 
   enum class Range : uint8_t { k2g = 0, k4g = 1, k8g = 2, k16g = 3 };
   // BW_RATE rate codes: output data rate = 3200 Hz / 2^(15 - code); bandwidth is half of it.
-  enum class Rate : uint8_t { k25Hz = 0x08, k50Hz = 0x09, k100Hz = 0x0A, k200Hz = 0x0B,
-                              k400Hz = 0x0C, k800Hz = 0x0D };
+  enum class Rate : uint8_t { k25Hz = 0x08, k50Hz = 0x09, k100Hz = 0x0A, k200Hz = 0x0B, k400Hz = 0x0C, k800Hz = 0x0D };
   struct Config {
-    Range range = Range::k16g;     // full resolution keeps 3.9 mg/LSB at any range: take headroom
-    Rate rate = Rate::k100Hz;      // one new sample per 100 Hz loop, 50 Hz bandwidth
+    Range range = Range::k16g;  // full resolution keeps 3.9 mg/LSB at any range: take headroom
+    Rate rate = Rate::k100Hz;   // one new sample per 100 Hz loop, 50 Hz bandwidth
     bool full_resolution = true;
   };
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "bmp085.h"
 
 #include "hal/clock.h"
@@ -26,8 +27,8 @@ uint16_t Bmp085::pressure_conversion_us(uint8_t oss) {
   }
 }
 
-static bool compensate_checked(const Bmp085::Calibration& c, uint8_t oss, int32_t ut, int32_t up,
-                               int32_t& t_01c, int32_t& p_pa) {
+static bool compensate_checked(const Bmp085::Calibration& c, uint8_t oss, int32_t ut, int32_t up, int32_t& t_01c,
+                               int32_t& p_pa) {
   t_01c = 0;
   p_pa = 0;
   int32_t d = ut - (int32_t)c.ac6;
@@ -62,8 +63,7 @@ static bool compensate_checked(const Bmp085::Calibration& c, uint8_t oss, int32_
   return true;
 }
 
-bool Bmp085::compensate(const Calibration& cal, uint8_t oss, int32_t ut, int32_t up,
-                        int32_t& t_01c, int32_t& p_pa) {
+bool Bmp085::compensate(const Calibration& cal, uint8_t oss, int32_t ut, int32_t up, int32_t& t_01c, int32_t& p_pa) {
   return compensate_checked(cal, oss > 3 ? 3 : oss, ut, up, t_01c, p_pa);
 }
 
@@ -137,8 +137,7 @@ Error Bmp085::step(uint32_t now_us) {
   if (!due(now_us)) return Error::kNone;
   uint8_t buf[3];
   switch (phase_) {
-    case Phase::kIdle:
-      return start(kCmdTemperature, now_us);
+    case Phase::kIdle: return start(kCmdTemperature, now_us);
     case Phase::kTemperature:
       if (link_.read(kRegResult, buf, 2) != hal::i2c::Status::kOk) return fail(Error::kBus);
       ut_ = (int32_t)be16(buf);
@@ -149,8 +148,8 @@ Error Bmp085::step(uint32_t now_us) {
       if (link_.read(kRegResult, buf, 3) != hal::i2c::Status::kOk) return fail(Error::kBus);
       up_ = (int32_t)((((uint32_t)buf[0] << 16) | ((uint32_t)buf[1] << 8) | buf[2]) >> (8 - oss_));
       int32_t t, p;
-      if (!have_temperature_ || !compensate_checked(cal_, oss_, ut_, up_, t, p) ||
-          p < kPressureMinPa || p > kPressureMaxPa) {
+      if (!have_temperature_ || !compensate_checked(cal_, oss_, ut_, up_, t, p) || p < kPressureMinPa ||
+          p > kPressureMaxPa) {
         link_.count_failure(Error::kBadData);
         return fail(Error::kBadData);
       }

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // bmp085.h - Bosch BMP085 barometer on I2C (datasheet BST-BMP085-DS000-05).
 //
 // init: chip ID register 0xD0 must read 0x55; the 11 calibration words (0xAA..0xBF, big-endian)
@@ -73,8 +74,7 @@ class Bmp085 {
   // The datasheet's compensation (section 3.5). t_01c in 0.1 degC, p_pa in Pa. False (and both
   // zero) when an intermediate leaves the range a working chip produces: -50..100 degC, or a
   // zero divisor, which is also what keeps every int32 product from overflowing.
-  static bool compensate(const Calibration& cal, uint8_t oss, int32_t ut, int32_t up,
-                         int32_t& t_01c, int32_t& p_pa);
+  static bool compensate(const Calibration& cal, uint8_t oss, int32_t ut, int32_t up, int32_t& t_01c, int32_t& p_pa);
 
  private:
   Error start(uint8_t command, uint32_t now_us);

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // hmc5883l.h - Honeywell HMC5883L magnetometer on I2C (datasheet Form #900405 Rev E).
 //
 // init: identification registers A..C must read "H43"; configuration A (averaging, output rate),
@@ -27,16 +28,14 @@ class Hmc5883l : public TriaxialSensor {
   static constexpr int16_t kOverflow = -4096;
 
   // Configuration B gain GN[2:0] (datasheet Table 9): field range and LSB per gauss.
-  enum class Gain : uint8_t { k0Ga88 = 0, k1Ga3 = 1, k1Ga9 = 2, k2Ga5 = 3, k4Ga0 = 4, k4Ga7 = 5,
-                              k5Ga6 = 6, k8Ga1 = 7 };
+  enum class Gain : uint8_t { k0Ga88 = 0, k1Ga3 = 1, k1Ga9 = 2, k2Ga5 = 3, k4Ga0 = 4, k4Ga7 = 5, k5Ga6 = 6, k8Ga1 = 7 };
   // Configuration A DO[2:0]: typical output rate in continuous mode.
-  enum class Rate : uint8_t { k0Hz75 = 0, k1Hz5 = 1, k3Hz = 2, k7Hz5 = 3, k15Hz = 4, k30Hz = 5,
-                              k75Hz = 6 };
+  enum class Rate : uint8_t { k0Hz75 = 0, k1Hz5 = 1, k3Hz = 2, k7Hz5 = 3, k15Hz = 4, k30Hz = 5, k75Hz = 6 };
   // Configuration A MA[1:0]: samples averaged per output.
   enum class Averaging : uint8_t { k1 = 0, k2 = 1, k4 = 2, k8 = 3 };
   struct Config {
-    Gain gain = Gain::k1Ga3;       // 1090 LSB/Ga; the earth's field is at most about 0.65 Ga
-    Rate rate = Rate::k75Hz;       // the fastest continuous rate; the IMU reads it at 50 Hz
+    Gain gain = Gain::k1Ga3;  // 1090 LSB/Ga; the earth's field is at most about 0.65 Ga
+    Rate rate = Rate::k75Hz;  // the fastest continuous rate; the IMU reads it at 50 Hz
     Averaging averaging = Averaging::k1;
   };
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "imu.h"
 
 #include "hal/clock.h"
@@ -75,7 +76,7 @@ InitReport Imu::init(const Config& config, uint32_t now_us) {
 }
 
 hal::i2c::Status Imu::finish_queued(uint8_t s) {
-  queued_ &= (uint8_t)~(1u << s);
+  queued_ &= (uint8_t) ~(1u << s);
   return link(s).finish(jobs_[s]);
 }
 
@@ -91,8 +92,9 @@ void Imu::queue_next() {
   for (uint8_t s = 0; s < kQueuedSensors; ++s) {
     const uint8_t bit = (uint8_t)(1u << s);
     if (!(config_.enabled & bit) || !(healthy_ & bit) || (s == kMag && !mag_turn)) continue;
-    const uint8_t reg = s == kAccel ? Adxl345::kFetchRegister
-                        : s == kGyro ? L3g4200d::kFetchRegister : Hmc5883l::kFetchRegister;
+    const uint8_t reg = s == kAccel  ? Adxl345::kFetchRegister
+                        : s == kGyro ? L3g4200d::kFetchRegister
+                                     : Hmc5883l::kFetchRegister;
     if (link(s).queue(jobs_[s], reg, bursts_[s], kBurstBytes)) queued_ |= bit;
   }
 }
@@ -134,7 +136,7 @@ void Imu::record_failure(uint8_t s, Error e, uint32_t now_us) {
   bool chip_reset = e == Error::kConfigLost || e == Error::kStale;
   if (h.healthy && (chip_reset || h.consecutive_failures >= config_.failures_to_unhealthy)) {
     h.healthy = false;
-    healthy_ &= (uint8_t)~(1u << s);
+    healthy_ &= (uint8_t) ~(1u << s);
     next_probe_us_[s] = chip_reset ? now_us : now_us + config_.reprobe_interval_us;
     if (!chip_reset) {
       recovery_wanted_ = true;
@@ -208,8 +210,7 @@ void Imu::fetch(uint32_t now_us) {
   if (!bus_faulted_) reprobe(now_us);
 
   if (recovery_wanted_ &&
-      (!recovered_once_ ||
-       hal::time_diff(now_us, last_recovery_us_) >= (int32_t)config_.recovery_interval_us)) {
+      (!recovered_once_ || hal::time_diff(now_us, last_recovery_us_) >= (int32_t)config_.recovery_interval_us)) {
     hal::i2c::recover_bus();
     recovery_wanted_ = false;
     recovered_once_ = true;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // imu.h - the GY-80 (Geeetech 10DOF) sensor set of the paper: ADXL345 accelerometer (0x53),
 // L3G4200D gyroscope (0x69), HMC5883L compass (0x1E) and BMP085 barometer (0x77) on one I2C
 // bus, driven register by register from their datasheets (adxl345.h, l3g4200d.h, hmc5883l.h,
@@ -55,8 +56,7 @@ struct Config {
 struct InitReport {
   Error error[kSensorCount];
   bool all_ok() const {
-    return error[0] == Error::kNone && error[1] == Error::kNone && error[2] == Error::kNone &&
-           error[3] == Error::kNone;
+    return error[0] == Error::kNone && error[1] == Error::kNone && error[2] == Error::kNone && error[3] == Error::kNone;
   }
 };
 
@@ -112,8 +112,8 @@ class Imu {
   uint8_t healthy_ = 0;
   uint8_t fresh_ = 0;
   uint8_t turn_ = 0;
-  uint8_t probe_next_ = 0;        // round-robin start for re-probes
-  bool bus_faulted_ = false;      // a timeout in this fetch: no more transfers
+  uint8_t probe_next_ = 0;    // round-robin start for re-probes
+  bool bus_faulted_ = false;  // a timeout in this fetch: no more transfers
   bool recovery_wanted_ = false;
   bool recovered_once_ = false;
   // The next fetch's accelerometer, gyro and compass bursts, queued at the end of this one so

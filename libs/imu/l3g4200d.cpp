@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "l3g4200d.h"
 
 namespace imu {

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // l3g4200d.h - ST L3G4200D gyroscope on I2C (datasheet Doc ID 17116 Rev 3).
 //
 // init: WHO_AM_I must read 0xD3; CTRL_REG1 (output data rate, bandwidth, normal mode, all axes)
@@ -32,10 +33,20 @@ class L3g4200d : public TriaxialSensor {
   enum class FullScale : uint8_t { k250dps = 0, k500dps = 1, k2000dps = 2 };
   // CTRL_REG1 DR[1:0] BW[1:0] (datasheet Table 22): output data rate and low-pass cut-off.
   enum class RateBandwidth : uint8_t {
-    k100Hz_12Hz5 = 0x0, k100Hz_25Hz = 0x1,
-    k200Hz_12Hz5 = 0x4, k200Hz_25Hz = 0x5, k200Hz_50Hz = 0x6, k200Hz_70Hz = 0x7,
-    k400Hz_20Hz = 0x8, k400Hz_25Hz = 0x9, k400Hz_50Hz = 0xA, k400Hz_110Hz = 0xB,
-    k800Hz_30Hz = 0xC, k800Hz_35Hz = 0xD, k800Hz_50Hz = 0xE, k800Hz_110Hz = 0xF,
+    k100Hz_12Hz5 = 0x0,
+    k100Hz_25Hz = 0x1,
+    k200Hz_12Hz5 = 0x4,
+    k200Hz_25Hz = 0x5,
+    k200Hz_50Hz = 0x6,
+    k200Hz_70Hz = 0x7,
+    k400Hz_20Hz = 0x8,
+    k400Hz_25Hz = 0x9,
+    k400Hz_50Hz = 0xA,
+    k400Hz_110Hz = 0xB,
+    k800Hz_30Hz = 0xC,
+    k800Hz_35Hz = 0xD,
+    k800Hz_50Hz = 0xE,
+    k800Hz_110Hz = 0xF,
   };
   struct Config {
     FullScale full_scale = FullScale::k500dps;  // 8.7 rad/s: above any attitude-mode manoeuvre

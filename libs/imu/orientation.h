@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // orientation.h - how the board's chip axes sit in the body frame (x forward, y right, z down):
 // the one place a different mounting is configured.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "sensor_bus.h"
 
 #include "hal/progmem.h"
@@ -67,8 +68,7 @@ void TriaxialSensor::store_le(const uint8_t* p) {
 
 hal::i2c::Status Link::read(uint8_t reg, uint8_t* data, uint8_t length) {
   // SLA+W, register, SLA+R, data.
-  return account(hal::i2c::read_registers(address_, reg, data, length,
-                                          timeout_us((uint8_t)(length + 3))));
+  return account(hal::i2c::read_registers(address_, reg, data, length, timeout_us((uint8_t)(length + 3))));
 }
 
 bool Link::queue(hal::i2c::ReadJob& job, uint8_t reg, uint8_t* data, uint8_t length) {

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // sensor_bus.h - what the four GY-80 drivers share: their error codes, their health counters,
 // and a link to one I2C address whose transfers carry deadlines sized to the bytes they move.
 #pragma once
@@ -25,11 +26,11 @@ const char* error_name(Error error);  // in program memory
 // Counters saturate at 0xFFFF instead of wrapping, so a long flight never shows "0 failures".
 struct Health {
   uint16_t transfers;
-  uint16_t failures;       // failed transfers plus failed checks (ID, config read-back, stale)
-  uint16_t nacks;          // address and data NACKs: the device is absent or refusing
-  uint16_t timeouts;       // deadlines passed, bus errors and lost arbitration: the bus is sick
-  uint16_t reinits;        // successful initialisations after the first
-  uint16_t recoveries;     // bus recoveries requested because this sensor went unhealthy
+  uint16_t failures;    // failed transfers plus failed checks (ID, config read-back, stale)
+  uint16_t nacks;       // address and data NACKs: the device is absent or refusing
+  uint16_t timeouts;    // deadlines passed, bus errors and lost arbitration: the bus is sick
+  uint16_t reinits;     // successful initialisations after the first
+  uint16_t recoveries;  // bus recoveries requested because this sensor went unhealthy
   hal::i2c::Status last_status;
   Error last_error;
   uint8_t consecutive_failures;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "crc.h"
 
 #include "hal/progmem.h"

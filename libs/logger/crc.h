@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // crc.h - the two CRCs of the SD card's SPI mode (SD Physical Layer Simplified Specification,
 // 4.5): CRC7 (x^7 + x^3 + 1) over a command, CRC16-CCITT (x^16 + x^12 + x^5 + 1, init 0, the
 // XMODEM variant) over a data block. The log blocks reuse the CRC16 so that the card's data CRC

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // events.h - which events a log gets: the flight's discrete changes found by comparing this
 // iteration's observations with the last ones (a pure function of the two).
 #pragma once
@@ -11,7 +12,7 @@ namespace logger {
 struct EventInputs {
   bool armed;
   bool failsafe;
-  uint8_t state;        // safety::State, logged with failsafe events
+  uint8_t state;  // safety::State, logged with failsafe events
   bool rc_link;
   bool script_active;
   uint8_t script_kind;  // of the running item, carried by script-start/stop (log_format.h)

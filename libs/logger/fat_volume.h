@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // fat_volume.h - just enough FAT16/FAT32 to create one contiguous, pre-allocated log file (what
 // SdFat's createContiguous does), following Microsoft's FAT specification (fatgen103):
 // the FAT type comes from the count of data clusters (< 4085 FAT12, < 65525 FAT16, else FAT32),
@@ -26,29 +27,29 @@ namespace logger {
 
 enum class FatError : uint8_t {
   kNone = 0,
-  kIo,             // the card failed a read or a write
-  kNoFileSystem,   // no boot sector signature, no FAT partition
-  kExfat,          // exFAT: not supported (format the card FAT32)
-  kFat12,          // too small a volume
-  kBadGeometry,    // sector size other than 512, zero fields
-  kRootFull,       // no free root directory entry
-  kNoSpace,        // no free run of the minimum size
-  kNamesUsed,      // LOG99999.BIN exists
-  kTooSlow,        // the deadline passed (a slow card, or tiny clusters): no file made
+  kIo,            // the card failed a read or a write
+  kNoFileSystem,  // no boot sector signature, no FAT partition
+  kExfat,         // exFAT: not supported (format the card FAT32)
+  kFat12,         // too small a volume
+  kBadGeometry,   // sector size other than 512, zero fields
+  kRootFull,      // no free root directory entry
+  kNoSpace,       // no free run of the minimum size
+  kNamesUsed,     // LOG99999.BIN exists
+  kTooSlow,       // the deadline passed (a slow card, or tiny clusters): no file made
 };
 const char* fat_error_name(FatError e);
 
 enum class FatType : uint8_t { kNone, kFat16, kFat32 };
 
 struct LogFile {
-  uint32_t number;        // nnnnn of LOGnnnnn.BIN
-  uint32_t first_block;   // card block of the first byte
-  uint32_t block_count;   // blocks allocated (the file's size / 512)
+  uint32_t number;       // nnnnn of LOGnnnnn.BIN
+  uint32_t first_block;  // card block of the first byte
+  uint32_t block_count;  // blocks allocated (the file's size / 512)
 };
 
 // A blocking call's time budget, read off the caller's clock.
 struct Deadline {
-  MicrosClock clock;   // null: no deadline
+  MicrosClock clock;  // null: no deadline
   uint32_t start_us;
   uint32_t budget_us;
   bool passed() const { return clock && (uint32_t)(clock() - start_us) > budget_us; }
@@ -82,8 +83,8 @@ class FatVolume {
   // Past the deadline it stops at the next FAT sector: in the directory walk and the scan the
   // card is untouched; in the chain (written last sector first) what was written is a chain no
   // directory entry points at (lost clusters for fsck, never a broken file).
-  FatError create_contiguous(SdSpiCard& card, uint8_t* scratch, uint32_t want_blocks, uint32_t min_blocks,
-                             LogFile& out, const Deadline& deadline = Deadline());
+  FatError create_contiguous(SdSpiCard& card, uint8_t* scratch, uint32_t want_blocks, uint32_t min_blocks, LogFile& out,
+                             const Deadline& deadline = Deadline());
 
  private:
   uint32_t fat_entry(const uint8_t* sector, uint16_t index) const;
@@ -99,14 +100,14 @@ class FatVolume {
   uint32_t fat_start_ = 0;
   uint32_t fat_blocks_ = 0;
   uint8_t fat_count_ = 0;
-  uint8_t fat_writes_ = 0;        // copies kept up to date: all (mirrored), or the active one (FAT32)
-  uint32_t root_start_ = 0;       // FAT16: the fixed root directory's first block
-  uint16_t root_blocks_ = 0;      // FAT16
-  uint32_t root_cluster_ = 0;     // FAT32
+  uint8_t fat_writes_ = 0;     // copies kept up to date: all (mirrored), or the active one (FAT32)
+  uint32_t root_start_ = 0;    // FAT16: the fixed root directory's first block
+  uint16_t root_blocks_ = 0;   // FAT16
+  uint32_t root_cluster_ = 0;  // FAT32
   uint32_t data_start_ = 0;
-  uint32_t clusters_ = 0;         // data clusters: 2 .. clusters_ + 1
+  uint32_t clusters_ = 0;  // data clusters: 2 .. clusters_ + 1
   uint16_t blocks_per_cluster_ = 0;
-  uint16_t fsinfo_block_ = 0;     // FAT32, relative to the volume; 0: none
+  uint16_t fsinfo_block_ = 0;  // FAT32, relative to the volume; 0: none
 };
 
 }  // namespace logger

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "flight_log.h"
 
 #include <string.h>
@@ -164,13 +165,10 @@ void FlightLog::step(uint32_t now_us) {
       case SdSpiCard::Step::kStopped:
         if (state_ == LogState::kClosing) state_ = LogState::kClosed;
         return;
-      case SdSpiCard::Step::kError:
-        state_ = LogState::kFailed;
-        return;
+      case SdSpiCard::Step::kError: state_ = LogState::kFailed; return;
       case SdSpiCard::Step::kIdle:
       case SdSpiCard::Step::kSending:
-      case SdSpiCard::Step::kBusy:
-        return;
+      case SdSpiCard::Step::kBusy: return;
     }
   }
 }

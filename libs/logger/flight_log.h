@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // flight_log.h - the log writer: records into a ring of 512-byte blocks, blocks streamed to a
 // pre-allocated contiguous file a slice per loop iteration.
 //
@@ -24,34 +25,34 @@ namespace logger {
 
 struct LogConfig {
   SdConfig sd;
-  uint32_t file_blocks = 65536;     // 32 MiB: 75 min at 100 Hz (7 rows a block)
-  uint32_t min_file_blocks = 256;   // 128 KiB: less free contiguous space than this is "card full"
-  bool pre_erase = false;           // erase the file's blocks first (no stale data, faster writes on some cards)
-  uint16_t bytes_per_step = 160;    // SPI bytes per step(): a 512-byte block over 4 iterations
+  uint32_t file_blocks = 65536;    // 32 MiB: 75 min at 100 Hz (7 rows a block)
+  uint32_t min_file_blocks = 256;  // 128 KiB: less free contiguous space than this is "card full"
+  bool pre_erase = false;          // erase the file's blocks first (no stale data, faster writes on some cards)
+  uint16_t bytes_per_step = 160;   // SPI bytes per step(): a 512-byte block over 4 iterations
   // Making the file (directory, FAT scan, chain) must end within this; past it the log is off
   // (fat_error() kTooSlow) and the boot goes on: the board never waits on a slow card.
   uint16_t open_budget_ms = 5000;
 };
 
 enum class LogState : uint8_t {
-  kOff,         // not opened
-  kCardError,   // card absent or failed at start-up (sd_error())
-  kNoVolume,    // no usable FAT16/FAT32 file system, or no space (fat_error())
+  kOff,        // not opened
+  kCardError,  // card absent or failed at start-up (sd_error())
+  kNoVolume,   // no usable FAT16/FAT32 file system, or no space (fat_error())
   kLogging,
-  kClosing,     // close() asked: the last blocks go out, then the stop token
+  kClosing,  // close() asked: the last blocks go out, then the stop token
   kClosed,
-  kFull,        // the file is full: stopped cleanly, later records dropped
-  kFailed,      // the card failed while logging (sd_error()): later records dropped
+  kFull,    // the file is full: stopped cleanly, later records dropped
+  kFailed,  // the card failed while logging (sd_error()): later records dropped
 };
 const char* log_state_name(LogState s);
 
 struct LogCounters {
-  uint32_t records;         // appended and kept
-  uint32_t rows_dropped;    // ROW records not kept (ring full, card failed, file full)
+  uint32_t records;           // appended and kept
+  uint32_t rows_dropped;      // ROW records not kept (ring full, card failed, file full)
   uint32_t optional_skipped;  // append_optional() records left out while the card was behind
-  uint32_t records_dropped; // all records not kept
-  uint32_t blocks_written;  // blocks the card accepted (schema included)
-  uint8_t ring_max;         // most sealed blocks waiting at once
+  uint32_t records_dropped;   // all records not kept
+  uint32_t blocks_written;    // blocks the card accepted (schema included)
+  uint8_t ring_max;           // most sealed blocks waiting at once
 };
 
 class FlightLog {

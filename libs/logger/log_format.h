@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // log_format.h - the binary flight log: 512-byte blocks of self-describing records
 // (docs/logging.md is the reader's description; this header is the writer's).
 //
@@ -68,54 +69,54 @@ struct QUAD_LOG_PACKED ColRecord {
 
 // X(field, C type, storage char, scale, unit). One list per record type: the struct and the
 // schema written to the card both come from it, so they cannot disagree.
-#define QUAD_LOG_ROW_COLUMNS(X)                           \
-  X(t_s, uint32_t, 'I', 1e-6f, "s")                       \
-  X(loop_cycles, uint16_t, 'H', 16.0f, "cycles")          \
-  X(overruns, uint16_t, 'H', 1.0f, "")                    \
-  X(state, uint8_t, 'B', 1.0f, "")                        \
-  X(refusal, uint16_t, 'H', 1.0f, "bits")                 \
-  X(flags, uint8_t, 'B', 1.0f, "bits")                    \
-  X(rc1_us, uint16_t, 'H', 1.0f, "us")                    \
-  X(rc2_us, uint16_t, 'H', 1.0f, "us")                    \
-  X(rc3_us, uint16_t, 'H', 1.0f, "us")                    \
-  X(rc4_us, uint16_t, 'H', 1.0f, "us")                    \
-  X(rc5_us, uint8_t, 'B', 8.0f, "us")                     \
-  X(rc6_us, uint16_t, 'H', 1.0f, "us")                    \
-  X(roll_sp_rad, int16_t, 'h', 1e-4f, "rad")              \
-  X(pitch_sp_rad, int16_t, 'h', 1e-4f, "rad")             \
-  X(yaw_rate_sp, int16_t, 'h', 1e-3f, "rad/s")            \
-  X(collective_sp, int16_t, 'h', 1e-4f, "")               \
-  X(script, int16_t, 'h', 1e-4f, "")                      \
-  X(script_axis, uint8_t, 'B', 1.0f, "")                  \
-  X(script_kind, uint8_t, 'B', 1.0f, "")                  \
-  X(roll_rad, int16_t, 'h', 1e-4f, "rad")                 \
-  X(pitch_rad, int16_t, 'h', 1e-4f, "rad")                \
-  X(yaw_rad, int16_t, 'h', 1e-4f, "rad")                  \
-  X(p_rad_s, int16_t, 'h', 1e-3f, "rad/s")                \
-  X(q_rad_s, int16_t, 'h', 1e-3f, "rad/s")                \
-  X(r_rad_s, int16_t, 'h', 1e-3f, "rad/s")                \
-  X(ax_m_s2, int16_t, 'h', 2e-3f, "m/s2")                 \
-  X(ay_m_s2, int16_t, 'h', 2e-3f, "m/s2")                 \
-  X(az_m_s2, int16_t, 'h', 2e-3f, "m/s2")                 \
-  X(u1, int16_t, 'h', 1e-4f, "")                          \
-  X(u2, int16_t, 'h', 1e-4f, "")                          \
-  X(u3, int16_t, 'h', 1e-4f, "")                          \
-  X(u4, int16_t, 'h', 1e-4f, "")                          \
-  X(esc1_us, uint16_t, 'H', 1.0f, "us")                   \
-  X(esc2_us, uint16_t, 'H', 1.0f, "us")                   \
-  X(esc3_us, uint16_t, 'H', 1.0f, "us")                   \
+#define QUAD_LOG_ROW_COLUMNS(X)                  \
+  X(t_s, uint32_t, 'I', 1e-6f, "s")              \
+  X(loop_cycles, uint16_t, 'H', 16.0f, "cycles") \
+  X(overruns, uint16_t, 'H', 1.0f, "")           \
+  X(state, uint8_t, 'B', 1.0f, "")               \
+  X(refusal, uint16_t, 'H', 1.0f, "bits")        \
+  X(flags, uint8_t, 'B', 1.0f, "bits")           \
+  X(rc1_us, uint16_t, 'H', 1.0f, "us")           \
+  X(rc2_us, uint16_t, 'H', 1.0f, "us")           \
+  X(rc3_us, uint16_t, 'H', 1.0f, "us")           \
+  X(rc4_us, uint16_t, 'H', 1.0f, "us")           \
+  X(rc5_us, uint8_t, 'B', 8.0f, "us")            \
+  X(rc6_us, uint16_t, 'H', 1.0f, "us")           \
+  X(roll_sp_rad, int16_t, 'h', 1e-4f, "rad")     \
+  X(pitch_sp_rad, int16_t, 'h', 1e-4f, "rad")    \
+  X(yaw_rate_sp, int16_t, 'h', 1e-3f, "rad/s")   \
+  X(collective_sp, int16_t, 'h', 1e-4f, "")      \
+  X(script, int16_t, 'h', 1e-4f, "")             \
+  X(script_axis, uint8_t, 'B', 1.0f, "")         \
+  X(script_kind, uint8_t, 'B', 1.0f, "")         \
+  X(roll_rad, int16_t, 'h', 1e-4f, "rad")        \
+  X(pitch_rad, int16_t, 'h', 1e-4f, "rad")       \
+  X(yaw_rad, int16_t, 'h', 1e-4f, "rad")         \
+  X(p_rad_s, int16_t, 'h', 1e-3f, "rad/s")       \
+  X(q_rad_s, int16_t, 'h', 1e-3f, "rad/s")       \
+  X(r_rad_s, int16_t, 'h', 1e-3f, "rad/s")       \
+  X(ax_m_s2, int16_t, 'h', 2e-3f, "m/s2")        \
+  X(ay_m_s2, int16_t, 'h', 2e-3f, "m/s2")        \
+  X(az_m_s2, int16_t, 'h', 2e-3f, "m/s2")        \
+  X(u1, int16_t, 'h', 1e-4f, "")                 \
+  X(u2, int16_t, 'h', 1e-4f, "")                 \
+  X(u3, int16_t, 'h', 1e-4f, "")                 \
+  X(u4, int16_t, 'h', 1e-4f, "")                 \
+  X(esc1_us, uint16_t, 'H', 1.0f, "us")          \
+  X(esc2_us, uint16_t, 'H', 1.0f, "us")          \
+  X(esc3_us, uint16_t, 'H', 1.0f, "us")          \
   X(esc4_us, uint16_t, 'H', 1.0f, "us")
 
 // HGT: its own 10 Hz record rather than ROW columns, so ROW stays 70 bytes (7 a block) and the
 // 4-block ring still rides out a 200 ms card stall (the height's own bandwidth is ~1 Hz).
-#define QUAD_LOG_HEIGHT_COLUMNS(X)                \
-  X(t_s, uint32_t, 'I', 1e-6f, "s")               \
-  X(height_m, int16_t, 'h', 1e-2f, "m")           \
-  X(climb_m_s, int16_t, 'h', 1e-3f, "m/s")        \
-  X(height_sp_m, int16_t, 'h', 1e-2f, "m")        \
-  X(climb_sp_m_s, int16_t, 'h', 1e-3f, "m/s")     \
-  X(hover_u1, int16_t, 'h', 1e-4f, "")            \
-  X(u1, int16_t, 'h', 1e-4f, "")                  \
+#define QUAD_LOG_HEIGHT_COLUMNS(X)            \
+  X(t_s, uint32_t, 'I', 1e-6f, "s")           \
+  X(height_m, int16_t, 'h', 1e-2f, "m")       \
+  X(climb_m_s, int16_t, 'h', 1e-3f, "m/s")    \
+  X(height_sp_m, int16_t, 'h', 1e-2f, "m")    \
+  X(climb_sp_m_s, int16_t, 'h', 1e-3f, "m/s") \
+  X(hover_u1, int16_t, 'h', 1e-4f, "")        \
+  X(u1, int16_t, 'h', 1e-4f, "")              \
   X(vflags, uint8_t, 'B', 1.0f, "bits")
 
 // HGT vflags: bit 0 height estimate valid, 1 altitude hold flying, 2 landed (landing detector),
@@ -123,29 +124,29 @@ struct QUAD_LOG_PACKED ColRecord {
 constexpr uint8_t kVflagHeightValid = 1u << 0, kVflagAltHold = 1u << 1, kVflagLanded = 1u << 2;
 constexpr uint8_t kVflagModeShift = 4;
 
-#define QUAD_LOG_GPS_COLUMNS(X)                 \
-  X(t_s, uint32_t, 'I', 1e-6f, "s")             \
-  X(lat_deg, int32_t, 'i', 1e-7f, "deg")        \
-  X(lon_deg, int32_t, 'i', 1e-7f, "deg")        \
-  X(alt_m, int32_t, 'i', 1e-3f, "m")            \
-  X(speed_m_s, uint16_t, 'H', 0.01f, "m/s")     \
-  X(course_deg, uint16_t, 'H', 0.01f, "deg")    \
-  X(hdop, uint16_t, 'H', 0.01f, "")             \
-  X(satellites, uint8_t, 'B', 1.0f, "")         \
+#define QUAD_LOG_GPS_COLUMNS(X)              \
+  X(t_s, uint32_t, 'I', 1e-6f, "s")          \
+  X(lat_deg, int32_t, 'i', 1e-7f, "deg")     \
+  X(lon_deg, int32_t, 'i', 1e-7f, "deg")     \
+  X(alt_m, int32_t, 'i', 1e-3f, "m")         \
+  X(speed_m_s, uint16_t, 'H', 0.01f, "m/s")  \
+  X(course_deg, uint16_t, 'H', 0.01f, "deg") \
+  X(hdop, uint16_t, 'H', 0.01f, "")          \
+  X(satellites, uint8_t, 'B', 1.0f, "")      \
   X(fix_quality, uint8_t, 'B', 1.0f, "")
 
-#define QUAD_LOG_EVENT_COLUMNS(X)       \
-  X(t_s, uint32_t, 'I', 1e-6f, "s")     \
-  X(event, uint8_t, 'B', 1.0f, "")      \
-  X(a, uint16_t, 'H', 1.0f, "")         \
+#define QUAD_LOG_EVENT_COLUMNS(X)   \
+  X(t_s, uint32_t, 'I', 1e-6f, "s") \
+  X(event, uint8_t, 'B', 1.0f, "")  \
+  X(a, uint16_t, 'H', 1.0f, "")     \
   X(b, uint32_t, 'I', 1.0f, "")
 
-#define QUAD_LOG_STATUS_COLUMNS(X)                  \
-  X(t_s, uint32_t, 'I', 1e-6f, "s")                 \
-  X(stack_free, uint16_t, 'H', 1.0f, "bytes")       \
-  X(rows_dropped, uint32_t, 'I', 1.0f, "")          \
-  X(card_errors, uint16_t, 'H', 1.0f, "")           \
-  X(max_busy_ms, uint16_t, 'H', 1.0f, "ms")         \
+#define QUAD_LOG_STATUS_COLUMNS(X)            \
+  X(t_s, uint32_t, 'I', 1e-6f, "s")           \
+  X(stack_free, uint16_t, 'H', 1.0f, "bytes") \
+  X(rows_dropped, uint32_t, 'I', 1.0f, "")    \
+  X(card_errors, uint16_t, 'H', 1.0f, "")     \
+  X(max_busy_ms, uint16_t, 'H', 1.0f, "ms")   \
   X(ring_max, uint8_t, 'B', 1.0f, "blocks")
 
 #define QUAD_LOG_FIELD(name, ctype, storage, scale, unit) ctype name;
@@ -188,17 +189,17 @@ static_assert(sizeof(FmtRecord) == 12, "schema record size is part of the format
 
 // Event codes (Event::event); a and b as noted.
 enum EventCode : uint8_t {
-  kEventBoot = 1,           // a: reset cause (MCUSR bits), b: log file number
+  kEventBoot = 1,  // a: reset cause (MCUSR bits), b: log file number
   kEventArmed = 2,
   kEventDisarmed = 3,
-  kEventFailsafe = 4,       // a: safety state entered
-  kEventFailsafeEnd = 5,    // a: safety state entered
-  kEventSensorFault = 6,    // a: healthy mask now, b: mask before
-  kEventSensorRecovered = 7,// a: healthy mask now, b: mask before
+  kEventFailsafe = 4,         // a: safety state entered
+  kEventFailsafeEnd = 5,      // a: safety state entered
+  kEventSensorFault = 6,      // a: healthy mask now, b: mask before
+  kEventSensorRecovered = 7,  // a: healthy mask now, b: mask before
   kEventRcLost = 8,
   kEventRcRegained = 9,
-  kEventScriptStart = 10,   // a: programme::Kind (1 chirp, 2 doublet, 3 mission), b: axis | item << 8
-  kEventScriptStop = 11,    // a, b: as the start
+  kEventScriptStart = 10,  // a: programme::Kind (1 chirp, 2 doublet, 3 mission), b: axis | item << 8
+  kEventScriptStop = 11,   // a, b: as the start
 };
 
 // The schema as data, for the writer (flash on the AVR) and for tests.

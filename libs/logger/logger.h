@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // logger.h - the SD card flight log (libs/logger): the public API.
 //   sd_spi_card.h  SD card in SPI mode (init, block read/write, non-blocking CMD25 stream)
 //   fat_volume.h   FAT16/FAT32: mount, create a contiguous LOGnnnnn.BIN

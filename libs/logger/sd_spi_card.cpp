@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "sd_spi_card.h"
 
 #include "crc.h"
@@ -9,12 +10,12 @@ namespace logger {
 namespace {
 const hal::gpio::Pin kSelectPin = {hal::gpio::Port::B, 0};  // SS 53 (hal/spi.h)
 
-constexpr uint8_t kCmd0 = 0, kCmd8 = 8, kCmd12 = 12, kCmd16 = 16, kCmd17 = 17, kCmd24 = 24, kCmd25 = 25,
-                  kCmd32 = 32, kCmd33 = 33, kCmd38 = 38, kCmd55 = 55, kCmd58 = 58, kCmd59 = 59, kAcmd41 = 41;
+constexpr uint8_t kCmd0 = 0, kCmd8 = 8, kCmd12 = 12, kCmd16 = 16, kCmd17 = 17, kCmd24 = 24, kCmd25 = 25, kCmd32 = 32,
+                  kCmd33 = 33, kCmd38 = 38, kCmd55 = 55, kCmd58 = 58, kCmd59 = 59, kAcmd41 = 41;
 constexpr uint8_t kR1Idle = 0x01, kR1IllegalCommand = 0x04;
 // Data tokens (spec 7.3.3.2).
 constexpr uint8_t kStartBlock = 0xFE, kStartMultiWrite = 0xFC, kStopTran = 0xFD;
-constexpr uint8_t kDataAccepted = 0x05;  // data response xxx0 010 1
+constexpr uint8_t kDataAccepted = 0x05;          // data response xxx0 010 1
 constexpr uint32_t kInitTimeout_us = 1000000UL;  // ACMD41 (spec 4.2.3: 1 s)
 constexpr uint32_t kReadTimeout_us = 100000UL;   // spec 4.6.2.1
 constexpr uint32_t kCommandBusy_ms = 300;        // a previous operation still finishing
@@ -68,8 +69,8 @@ bool SdSpiCard::wait_not_busy(uint32_t timeout_ms) {
 
 uint8_t SdSpiCard::command(uint8_t index, uint32_t arg) {
   if (index != kCmd0 && !wait_not_busy(kCommandBusy_ms)) return 0xFF;
-  uint8_t frame[6] = {(uint8_t)(0x40 | index), (uint8_t)(arg >> 24), (uint8_t)(arg >> 16), (uint8_t)(arg >> 8),
-                      (uint8_t)arg, 0};
+  uint8_t frame[6] = {(uint8_t)(0x40 | index), (uint8_t)(arg >> 24), (uint8_t)(arg >> 16),
+                      (uint8_t)(arg >> 8),     (uint8_t)arg,         0};
   frame[5] = crc7(frame, 5);
   hal::spi::transfer(frame, nullptr, 6);
   if (index == kCmd12) xfer(0xFF);  // the stuff byte after CMD12
@@ -201,11 +202,9 @@ SdSpiCard::Step SdSpiCard::stream_fail(SdError e) {
   return Step::kError;
 }
 
-SdSpiCard::Step SdSpiCard::stream_step(const uint8_t* block, uint16_t data_crc, uint32_t now_us,
-                                       uint16_t max_bytes) {
+SdSpiCard::Step SdSpiCard::stream_step(const uint8_t* block, uint16_t data_crc, uint32_t now_us, uint16_t max_bytes) {
   switch (stream_) {
-    case Stream::kIdle:
-      return Step::kIdle;
+    case Stream::kIdle: return Step::kIdle;
     case Stream::kReady:
       if (stop_requested_) {
         xfer(kStopTran);

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // sd_spi_card.h - an SD card in SPI mode (SdFat's SdSpiCard in spirit), from the SD Physical
 // Layer Simplified Specification chapter 7: power-up clocks at <= 400 kHz, CMD0, CMD8, ACMD41,
 // CMD58 (SDSC: byte addresses, SDHC/SDXC: block addresses), then the run clock (8 MHz).
@@ -18,37 +19,37 @@ typedef uint32_t (*MicrosClock)();
 
 enum class SdError : uint8_t {
   kNone = 0,
-  kNoCard,          // no answer to CMD0: no card, or not an SD card
-  kCmd8,            // CMD8 echo wrong: a voltage range the card cannot take
-  kInitTimeout,     // ACMD41 still idle after 1 s
-  kOcr,             // CMD58 failed
-  kCommand,         // a command answered with an error bit in R1
-  kResponse,        // no R1 within the 8-byte NCR window
-  kReadTimeout,     // no start token within 100 ms (spec 4.6.2.1)
-  kReadToken,       // a data error token instead of the start token
-  kReadCrc,         // data CRC mismatch (CRC mode only)
-  kWriteRejected,   // data response: CRC error or write error
-  kWriteNoResponse, // no data response after a block (card gone)
-  kBusyTimeout,     // busy longer than the write deadline
-  kNotReady,        // call out of order (not initialised, stream not open)
+  kNoCard,           // no answer to CMD0: no card, or not an SD card
+  kCmd8,             // CMD8 echo wrong: a voltage range the card cannot take
+  kInitTimeout,      // ACMD41 still idle after 1 s
+  kOcr,              // CMD58 failed
+  kCommand,          // a command answered with an error bit in R1
+  kResponse,         // no R1 within the 8-byte NCR window
+  kReadTimeout,      // no start token within 100 ms (spec 4.6.2.1)
+  kReadToken,        // a data error token instead of the start token
+  kReadCrc,          // data CRC mismatch (CRC mode only)
+  kWriteRejected,    // data response: CRC error or write error
+  kWriteNoResponse,  // no data response after a block (card gone)
+  kBusyTimeout,      // busy longer than the write deadline
+  kNotReady,         // call out of order (not initialised, stream not open)
 };
 // A short name for the console (program memory on the AVR).
 const char* sd_error_name(SdError e);
 
 struct SdConfig {
-  uint32_t init_clock_hz = 250000;       // <= 400 kHz during identification (spec 4.2)
-  uint32_t run_clock_hz = 8000000;       // F_CPU / 2
-  bool crc = false;                      // CMD59: the card checks command and data CRCs
+  uint32_t init_clock_hz = 250000;  // <= 400 kHz during identification (spec 4.2)
+  uint32_t run_clock_hz = 8000000;  // F_CPU / 2
+  bool crc = false;                 // CMD59: the card checks command and data CRCs
   // Write busy allowed per block: the spec gives 250 ms (SDSC/SDHC) and 500 ms (SDXC) as the
   // timeout after which a card has failed; stalls up to this are waited out (not waited for).
   uint16_t write_timeout_ms = 600;
 };
 
 struct SdCounters {
-  uint16_t errors;           // calls that returned an error
+  uint16_t errors;  // calls that returned an error
   uint16_t busy_timeouts;
   uint16_t write_rejects;
-  uint32_t max_busy_us;      // longest busy period seen after a streamed block
+  uint32_t max_busy_us;  // longest busy period seen after a streamed block
 };
 
 class SdSpiCard {
@@ -106,7 +107,7 @@ class SdSpiCard {
   bool high_capacity_ = false;
   bool stop_requested_ = false;
   Stream stream_ = Stream::kIdle;
-  uint16_t offset_ = 0;   // bytes of the current block sent (512 + 2 CRC bytes)
+  uint16_t offset_ = 0;  // bytes of the current block sent (512 + 2 CRC bytes)
   uint32_t busy_since_us_ = 0;
   SdError last_error_ = SdError::kNone;
   SdCounters counters_ = {};

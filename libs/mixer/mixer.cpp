@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "mixer.h"
 
 #include <math.h>
@@ -86,10 +87,10 @@ void Mixer::mix_commands(const quad::VirtualCommands& u, bool armed, float motor
   // 3. Shift the collective so the lowest motor is at least idle and the highest at most full.
   float d[quad::kMotorCount];
   float a = roll - pitch, b = roll + pitch;
-  d[0] = -a - yaw;                 // -r + p - y
-  d[1] = -b + yaw;                 // -r - p + y
-  d[2] = a - yaw;                  //  r - p - y
-  d[3] = b + yaw;                  //  r + p + y
+  d[0] = -a - yaw;  // -r + p - y
+  d[1] = -b + yaw;  // -r - p + y
+  d[2] = a - yaw;   //  r - p - y
+  d[3] = b + yaw;   //  r + p + y
   float lo = d[0], hi = d[0];
   for (uint8_t i = 1; i < quad::kMotorCount; ++i) {
     if (d[i] < lo) lo = d[i];

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // mixer.h - the X-formation mixer of the paper's Eq. (2): virtual commands U1..U4 to four ESC
 // pulses, keeping attitude authority when a motor saturates.
 //
@@ -52,7 +53,7 @@ struct Config {
   uint16_t min_pulse_us = (uint16_t)airframe::kPulseMin_us;    // disarmed: stopped
   uint16_t idle_pulse_us = (uint16_t)airframe::kPulseIdle_us;  // armed floor
   uint16_t max_pulse_us = (uint16_t)airframe::kPulseMax_us;
-  float ground_idle_collective = kGroundIdleCollective;        // 0: torques at any collective
+  float ground_idle_collective = kGroundIdleCollective;  // 0: torques at any collective
 };
 
 // Bits of saturation(): what the last mix() had to give up.

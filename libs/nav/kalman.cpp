@@ -1,10 +1,11 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // kalman.cpp - the constant-velocity GPS Kalman filter (see nav.h).
 #include "nav.h"
 
 namespace nav {
 namespace {
 
-bool is_finite(float x) { return x - x == 0.0f; }   // false for NaN and both infinities
+bool is_finite(float x) { return x - x == 0.0f; }  // false for NaN and both infinities
 
 }  // namespace
 
@@ -41,8 +42,7 @@ void GpsKalman::predict(float dt_s, float accel_north_m_s2, float accel_east_m_s
 bool GpsKalman::measure(float c0, float c1, float c_measured, float r, float in_n, float in_e) {
   const float inv_s = 1.0f / (c_measured + r);
   // Normalized innovation squared against the gate (a chi-square with 2 degrees of freedom).
-  if (config_.gate_sigmas > 0.0f &&
-      (in_n * in_n + in_e * in_e) * inv_s > config_.gate_sigmas * config_.gate_sigmas) {
+  if (config_.gate_sigmas > 0.0f && (in_n * in_n + in_e * in_e) * inv_s > config_.gate_sigmas * config_.gate_sigmas) {
     return false;
   }
   const float k0 = c0 * inv_s;

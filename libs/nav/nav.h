@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // nav.h - GPS Kalman filter and waypoint navigation, in a local tangent plane (north, east, m).
 //
 // The paper (Sec. "GPS Library") steers by TinyGPS's courseTo() and distanceBetween(), fuses
@@ -29,12 +30,12 @@ namespace nav {
 // bandwidth is about (q/R)^(1/4) = 0.45 rad/s, slower than the navigator's velocity loop, and
 // the simulated hold wanders 9.6 m RMS instead of 4.1 m (navigator_test prints both).
 struct KalmanConfig {
-  float position_sigma_m = 5.0f;     // per axis: the EM-406a's 5 m (WAAS on)
-  float velocity_sigma_m_s = 0.5f;   // for update_velocity() from RMC/VTG speed and course
-  float accel_sigma_m_s2 = 1.0f;     // process noise (continuous white acceleration)
+  float position_sigma_m = 5.0f;    // per axis: the EM-406a's 5 m (WAAS on)
+  float velocity_sigma_m_s = 0.5f;  // for update_velocity() from RMC/VTG speed and course
+  float accel_sigma_m_s2 = 1.0f;    // process noise (continuous white acceleration)
   float initial_velocity_sigma_m_s = 5.0f;
-  float gate_sigmas = 5.0f;          // a position innovation beyond this is rejected ...
-  uint8_t max_rejections = 5;        // ... unless it is the this-many'th in a row: then restart
+  float gate_sigmas = 5.0f;    // a position innovation beyond this is rejected ...
+  uint8_t max_rejections = 5;  // ... unless it is the this-many'th in a row: then restart
 };
 
 class GpsKalman {
@@ -44,7 +45,10 @@ class GpsKalman {
   explicit GpsKalman(const KalmanConfig& config = KalmanConfig()) : config_(config) {}
   void configure(const KalmanConfig& config) { config_ = config; }
   const KalmanConfig& config() const { return config_; }
-  void reset() { initialized_ = false; rejections_ = 0; }
+  void reset() {
+    initialized_ = false;
+    rejections_ = 0;
+  }
   bool initialized() const { return initialized_; }
 
   // Advances by dt_s (ignored unless 0 < dt_s <= 10 s). Cheap enough for every loop iteration.
@@ -82,7 +86,7 @@ class GpsKalman {
   KalmanConfig config_;
   Axis n_ = {0, 0};
   Axis e_ = {0, 0};
-  float p00_ = 0, p01_ = 0, p11_ = 0;   // covariance [[p00, p01], [p01, p11]], m and m/s
+  float p00_ = 0, p01_ = 0, p11_ = 0;  // covariance [[p00, p01], [p01, p11]], m and m/s
   bool initialized_ = false;
   uint8_t rejections_ = 0;
   uint16_t total_rejections_ = 0;
@@ -91,13 +95,13 @@ class GpsKalman {
 // ---- mission -----------------------------------------------------------------------------------
 struct Waypoint {
   gps::Location position;
-  float alt_m;                  // for the altitude controller (the navigator only passes it on)
-  float acceptance_radius_m;    // reached when the horizontal distance is below this
+  float alt_m;                // for the altitude controller (the navigator only passes it on)
+  float acceptance_radius_m;  // reached when the horizontal distance is below this
 };
 
 class Mission {
  public:
-  static constexpr uint8_t kMaxWaypoints = 8;   // 16 bytes each
+  static constexpr uint8_t kMaxWaypoints = 8;  // 16 bytes each
   // False (and nothing added) if full, or the waypoint is not a valid position or radius.
   bool add(const Waypoint& waypoint);
   void clear() { count_ = 0; }
@@ -111,11 +115,11 @@ class Mission {
 
 // ---- navigator ---------------------------------------------------------------------------------
 struct NavConfig {
-  float position_gain_1_s = 0.5f;      // speed demand per metre, close to the target
-  float max_speed_m_s = 3.0f;          // horizontal speed limit
-  float max_accel_m_s2 = 1.5f;         // braking: beyond accel/gain^2 the demand is sqrt(2 a d)
-  float velocity_gain_1_s = 1.5f;      // acceleration demand per m/s of velocity error
-  float velocity_integral_1_s2 = 0.3f; // integral of the velocity error (wind, trim)
+  float position_gain_1_s = 0.5f;       // speed demand per metre, close to the target
+  float max_speed_m_s = 3.0f;           // horizontal speed limit
+  float max_accel_m_s2 = 1.5f;          // braking: beyond accel/gain^2 the demand is sqrt(2 a d)
+  float velocity_gain_1_s = 1.5f;       // acceleration demand per m/s of velocity error
+  float velocity_integral_1_s2 = 0.3f;  // integral of the velocity error (wind, trim)
   float max_integral_m_s2 = 1.0f;
   float max_tilt_rad = 0.2618f;        // 15 deg: limit of the roll/pitch setpoints
   float yaw_gain_1_s = 1.0f;           // yaw rate per radian of heading error
@@ -129,16 +133,16 @@ struct NavConfig {
 enum class Mode : uint8_t { kIdle, kMission, kHold };
 
 struct NavInput {
-  float north_m;          // estimated position and velocity (GpsKalman) in the local frame
+  float north_m;  // estimated position and velocity (GpsKalman) in the local frame
   float east_m;
   float north_m_s;
   float east_m_s;
-  float heading_rad;      // compass heading from north (quad::AttitudeState::yaw_rad)
-  bool position_valid;    // false: fix lost or stale, the navigator lets go (level, no yaw)
+  float heading_rad;    // compass heading from north (quad::AttitudeState::yaw_rad)
+  bool position_valid;  // false: fix lost or stale, the navigator lets go (level, no yaw)
 };
 
 struct NavOutput {
-  float roll_rad;           // angle setpoints for the attitude loop
+  float roll_rad;  // angle setpoints for the attitude loop
   float pitch_rad;
   float yaw_rate_rad_s;
   float target_alt_m;       // the waypoint's altitude, for an altitude controller
@@ -146,9 +150,9 @@ struct NavOutput {
   float bearing_rad;        // to the target, from true north, (-pi, pi]
   float heading_error_rad;  // bearing - true heading, (-pi, pi]
   float speed_demand_m_s;
-  uint8_t waypoint;         // index of the active waypoint
-  bool steering;            // false: idle, or no valid position (setpoints are level)
-  bool mission_done;        // the last waypoint was reached; holding there
+  uint8_t waypoint;   // index of the active waypoint
+  bool steering;      // false: idle, or no valid position (setpoints are level)
+  bool mission_done;  // the last waypoint was reached; holding there
 };
 
 class Navigator {
@@ -163,7 +167,7 @@ class Navigator {
   bool start_mission(const Mission& mission, const gps::LocalFrame& frame);
   // Holds a point of the local frame (typically the current estimate).
   void hold(float north_m, float east_m, float alt_m);
-  void stop();   // idle: level setpoints
+  void stop();  // idle: level setpoints
 
   NavOutput update(const NavInput& in, float dt_s);
 
@@ -176,7 +180,7 @@ class Navigator {
   void activate(uint8_t index);
 
   NavConfig config_;
-  float max_horizontal_accel_m_s2_ = 0;   // g tan(max_tilt)
+  float max_horizontal_accel_m_s2_ = 0;  // g tan(max_tilt)
   const Mission* mission_ = nullptr;
   const gps::LocalFrame* frame_ = nullptr;
   Mode mode_ = Mode::kIdle;

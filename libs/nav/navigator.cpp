@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // navigator.cpp - mission sequencing, the position/velocity loop and the angle setpoints.
 #include <math.h>
 
@@ -101,8 +102,8 @@ NavOutput Navigator::update(const NavInput& in, float dt_s) {
   out.waypoint = index_;
   out.mission_done = done_;
   const bool inputs_ok = in.position_valid && is_finite(in.north_m) && is_finite(in.east_m) &&
-                         is_finite(in.north_m_s) && is_finite(in.east_m_s) &&
-                         is_finite(in.heading_rad) && dt_s > 0.0f && dt_s < 1.0f;
+                         is_finite(in.north_m_s) && is_finite(in.east_m_s) && is_finite(in.heading_rad) &&
+                         dt_s > 0.0f && dt_s < 1.0f;
   if (mode_ == Mode::kIdle || !inputs_ok) {
     // Let go: level setpoints, and no integral carried into the next engagement.
     integral_n_ = 0.0f;
@@ -121,13 +122,13 @@ NavOutput Navigator::update(const NavInput& in, float dt_s) {
       distance = sqrtf(dn * dn + de * de);
     } else {
       done_ = true;
-      mode_ = Mode::kHold;   // stay over the last waypoint
+      mode_ = Mode::kHold;  // stay over the last waypoint
     }
   }
 
   // Position loop: the speed demand points at the target.
-  const float speed = speed_demand_m_s(distance, config_.position_gain_1_s, config_.max_accel_m_s2,
-                                       config_.max_speed_m_s);
+  const float speed =
+      speed_demand_m_s(distance, config_.position_gain_1_s, config_.max_accel_m_s2, config_.max_speed_m_s);
   float want_vn = 0.0f, want_ve = 0.0f;
   if (distance > 1e-3f) {
     const float k = speed / distance;
@@ -157,8 +158,8 @@ NavOutput Navigator::update(const NavInput& in, float dt_s) {
   out.bearing_rad = distance > 1e-3f ? atan2f(de, dn) : wrap_pi(heading);
   out.heading_error_rad = wrap_pi(out.bearing_rad - heading);
   if (mode_ == Mode::kMission && config_.face_waypoint && distance > config_.face_min_distance_m) {
-    out.yaw_rate_rad_s = clamp(config_.yaw_gain_1_s * out.heading_error_rad, -config_.max_yaw_rate_rad_s,
-                               config_.max_yaw_rate_rad_s);
+    out.yaw_rate_rad_s =
+        clamp(config_.yaw_gain_1_s * out.heading_error_rad, -config_.max_yaw_rate_rad_s, config_.max_yaw_rate_rad_s);
   }
   out.distance_m = distance;
   out.speed_demand_m_s = speed;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // pid.h - Brett Beauregard's Arduino PID library semantics ("Improving the Beginner's PID",
 // PID_v1), rewritten for a timer-driven loop, plus the paper's two modifications.
 //
@@ -109,7 +110,7 @@ class Pid {
     kFlagPOnM = 1u << 2,
     kFlagDFlipped = 1u << 3,
     kFlagHold = 1u << 4,
-    kFlagPrime = 1u << 5,   // next compute() takes its input as last_input_
+    kFlagPrime = 1u << 5,  // next compute() takes its input as last_input_
   };
   void set_flag(uint8_t flag, bool on) { flags_ = on ? (uint8_t)(flags_ | flag) : (uint8_t)(flags_ & ~flag); }
   void update_internal_gains();

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // programme.h - the flight-test programme on channel 5: a configured list of manoeuvres (chirp,
 // doublet or mission, each on an axis), one run per off-to-on flip of the switch, as the paper
 // flew its sweeps one axis at a time.

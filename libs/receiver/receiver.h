@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // receiver.h - from captured pulse widths to trusted receiver channels: range checks, a short
 // hold across bad or missing pulses, per-channel failsafe values, and RC link state.
 //
@@ -80,9 +81,9 @@ class Switch {
 // and the channel alive (a switch seen in "kill" before the link came up, or while the channel
 // was silent, does not count).
 struct KillSwitchOutput {
-  bool kill;          // debounced "kill" from valid channel-6 pulses
-  bool channel_ok;    // channel 6 had a good pulse within the link timeout
-  bool arm_request;   // kill -> run observed this iteration, as described above
+  bool kill;         // debounced "kill" from valid channel-6 pulses
+  bool channel_ok;   // channel 6 had a good pulse within the link timeout
+  bool arm_request;  // kill -> run observed this iteration, as described above
 };
 class KillSwitch {
  public:

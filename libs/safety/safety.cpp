@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "safety.h"
 
 #include <math.h>
@@ -65,8 +66,7 @@ uint16_t crc16_ccitt(const uint8_t* p, uint8_t n) {
 
 }  // namespace
 
-const Transition* find_transition(const Transition* table, uint8_t count, State state,
-                                  uint32_t conditions) {
+const Transition* find_transition(const Transition* table, uint8_t count, State state, uint32_t conditions) {
   for (uint8_t i = 0; i < count; ++i) {
     const Transition& t = table[i];
     if (!(t.from_mask & bit(state))) continue;
@@ -127,8 +127,8 @@ const char kReasonHold[] PROGMEM = "hold-expired";
 const char kReasonDescend[] PROGMEM = "descend-expired";
 const char kReasonRestore[] PROGMEM = "watchdog-restore";
 const char* const kReasonNames[] PROGMEM = {
-    kReasonNone, kReasonArmed, kReasonKill,       kReasonTumble,    kReasonLanded,  kReasonRc,      kReasonCh6,
-    kReasonImu,  kReasonBattery, kReasonRecovered, kReasonHold,     kReasonDescend, kReasonRestore,
+    kReasonNone, kReasonArmed,   kReasonKill,      kReasonTumble, kReasonLanded,  kReasonRc,      kReasonCh6,
+    kReasonImu,  kReasonBattery, kReasonRecovered, kReasonHold,   kReasonDescend, kReasonRestore,
 };
 static_assert(sizeof(kReasonNames) / sizeof(kReasonNames[0]) == (uint8_t)Reason::kWatchdogRestore + 1,
               "one name per Reason");
@@ -206,8 +206,8 @@ State Supervisor::update(uint32_t conditions, float pilot_collective, uint16_t d
 
   if (state_ == State::kFailsafeHold && in_state_ms_ >= config_.hold_ms) conditions |= kHoldExpired;
   fallback_ms_ = state_ != State::kFailsafeDescend ? 0
-                 : (conditions & kHeightValid)       ? fallback_ms_
-                                                     : add_ms(fallback_ms_, dt_ms);
+                 : (conditions & kHeightValid)     ? fallback_ms_
+                                                   : add_ms(fallback_ms_, dt_ms);
   if (state_ == State::kFailsafeDescend &&
       (fallback_ms_ >= config_.descend_ms || in_state_ms_ >= config_.controlled_descend_ms)) {
     conditions |= kDescendExpired;
@@ -331,8 +331,8 @@ const char* reset_kind_name(ResetKind k) {
 }
 
 bool resume_armed(ResetKind kind, const ResetRecord& r) {
-  return kind == ResetKind::kWatchdog && intact(r) && r.flying &&
-         r.state != (uint8_t)State::kDisarmed && r.state < (uint8_t)State::kCount;
+  return kind == ResetKind::kWatchdog && intact(r) && r.flying && r.state != (uint8_t)State::kDisarmed &&
+         r.state < (uint8_t)State::kCount;
 }
 
 Recall recall(const ResetRecord& saved, uint8_t mcusr) {
@@ -349,8 +349,8 @@ Recall recall(const ResetRecord& saved, uint8_t mcusr) {
   return r;
 }
 
-void refresh(ResetRecord& record, State state, Reason failsafe_reason, float collective,
-             float throttle_low_collective, const quad::Vec3f& gyro_bias_rad_s) {
+void refresh(ResetRecord& record, State state, Reason failsafe_reason, float collective, float throttle_low_collective,
+             const quad::Vec3f& gyro_bias_rad_s) {
   ++record.sequence;
   record.state = (uint8_t)state;
   record.failsafe_reason = (uint8_t)failsafe_reason;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // safety.h - arming and failsafe as a transition table over named condition flags
 // (Crazyflie's supervisor), with arming refusals reported as a bitmask of named reasons
 // (Betaflight's armingDisableFlags).
@@ -47,11 +48,11 @@ enum class State : uint8_t { kDisarmed, kArmed, kFailsafeHold, kFailsafeDescend,
 // What the firmware observed this iteration.
 enum Condition : uint32_t {
   kRcLinkOk = 1ul << 0,
-  kKillSwitchOn = 1ul << 1,      // channel 6 in the kill position (from its own valid pulses)
-  kArmRequest = 1ul << 2,        // kill -> run observed with the link up (receiver::KillSwitch)
+  kKillSwitchOn = 1ul << 1,  // channel 6 in the kill position (from its own valid pulses)
+  kArmRequest = 1ul << 2,    // kill -> run observed with the link up (receiver::KillSwitch)
   kThrottleLow = 1ul << 3,
-  kAttitudeLevel = 1ul << 4,     // tilt below the arming limit (25 deg)
-  kImuHealthy = 1ul << 5,        // gyro and accelerometer answering
+  kAttitudeLevel = 1ul << 4,  // tilt below the arming limit (25 deg)
+  kImuHealthy = 1ul << 5,     // gyro and accelerometer answering
   kGyroCalibrated = 1ul << 6,
   kBootSettled = 1ul << 7,       // start-up grace period over (sensors warm, ESCs armed)
   kLoopHealthy = 1ul << 8,       // the main loop is keeping its period
@@ -79,15 +80,14 @@ constexpr uint32_t kDerivedConditions =
     kHoldExpired | kDescendExpired | kRcRecovered | kTumbled | kLanded | kFailsafeLatched;
 
 // Everything arming needs; each missing one is a refusal reason.
-constexpr uint32_t kArmingConditions = kRcLinkOk | kThrottleLow | kAttitudeLevel | kImuHealthy |
-                                       kGyroCalibrated | kBootSettled | kLoopHealthy |
-                                       kMotorOutputOk | kKillChannelOk | kBatteryOk | kAccelCalibrated |
-                                       kEscCalibrated | kNotCalibrating;
+constexpr uint32_t kArmingConditions = kRcLinkOk | kThrottleLow | kAttitudeLevel | kImuHealthy | kGyroCalibrated |
+                                       kBootSettled | kLoopHealthy | kMotorOutputOk | kKillChannelOk | kBatteryOk |
+                                       kAccelCalibrated | kEscCalibrated | kNotCalibrating;
 
 // Why the last transition happened (and, in a failsafe, its cause).
 enum class Reason : uint8_t {
   kNone,
-  kArmed,             // the pilot's arm request
+  kArmed,  // the pilot's arm request
   kKillSwitch,
   kTumble,
   kLanded,
@@ -95,26 +95,25 @@ enum class Reason : uint8_t {
   kKillChannelLost,
   kImuLost,
   kBatteryCritical,
-  kRecovered,         // failsafe over, the pilot has it again
+  kRecovered,  // failsafe over, the pilot has it again
   kHoldExpired,
-  kDescendExpired,    // stage 2 over: disarmed "on the ground"
-  kWatchdogRestore,   // armed again from the reset record
+  kDescendExpired,   // stage 2 over: disarmed "on the ground"
+  kWatchdogRestore,  // armed again from the reset record
 };
 // "kill-switch", "rc-link-lost", "kill-channel-lost", "imu-lost", "battery-critical", ... in
 // program memory.
 const char* reason_name(Reason reason);
 
 struct Transition {
-  uint8_t from_mask;   // bit per State
+  uint8_t from_mask;  // bit per State
   State to;
   Reason why;
-  uint32_t all_of;     // every flag set
-  uint32_t none_of;    // no flag set
+  uint32_t all_of;   // every flag set
+  uint32_t none_of;  // no flag set
 };
 
 // The first transition of `table` that applies to (state, conditions), or null. Pure.
-const Transition* find_transition(const Transition* table, uint8_t count, State state,
-                                  uint32_t conditions);
+const Transition* find_transition(const Transition* table, uint8_t count, State state, uint32_t conditions);
 // The table the Supervisor uses, in priority order (in program memory on the AVR: read it there
 // with memcpy_P; on the host a plain array).
 const Transition* transitions(uint8_t* count);
@@ -135,27 +134,27 @@ bool tilt_beyond(float roll_rad, float pitch_rad, float limit_rad);
 struct Observations {
   bool rc_link_ok;
   bool kill_channel_ok;
-  bool kill;                 // receiver::KillSwitchOutput::kill
-  bool arm_request;          // receiver::KillSwitchOutput::arm_request
-  float collective;          // the pilot's throttle as collective 0..1
-  bool attitude_valid;       // the estimator is running
+  bool kill;            // receiver::KillSwitchOutput::kill
+  bool arm_request;     // receiver::KillSwitchOutput::arm_request
+  float collective;     // the pilot's throttle as collective 0..1
+  bool attitude_valid;  // the estimator is running
   float roll_rad, pitch_rad;
-  uint8_t imu_healthy;       // quad::SensorBit
-  bool gyro_calibrated;      // bias known (calibrated, or restored)
+  uint8_t imu_healthy;   // quad::SensorBit
+  bool gyro_calibrated;  // bias known (calibrated, or restored)
   uint32_t since_boot_ms;
   bool loop_healthy;
   bool motor_output_ok;
-  bool battery_ok;           // battery::Monitor::ok_to_arm()
-  bool battery_critical;     // battery::Monitor::critical()
+  bool battery_ok;                // battery::Monitor::ok_to_arm()
+  bool battery_critical;          // battery::Monitor::critical()
   bool accel_calibrated = false;  // calibration::accel_ready()
   bool esc_calibrated = false;    // calibration::esc_ready()
   bool calibrating = false;       // calibration::Session::active()
-  bool height_valid = false; // altitude::VerticalEstimator::valid()
-  bool touchdown = false;    // altitude::LandDetector::landed()
+  bool height_valid = false;      // altitude::VerticalEstimator::valid()
+  bool touchdown = false;         // altitude::LandDetector::landed()
 };
 struct Limits {
   float throttle_low_collective;
-  float cos_arm_max_tilt;   // the tilt limits as the body z component of gravity (cosines)
+  float cos_arm_max_tilt;  // the tilt limits as the body z component of gravity (cosines)
   float cos_tumble_tilt;
   uint16_t boot_settle_ms;
 };
@@ -254,18 +253,18 @@ inline uint8_t sensors_lost(uint8_t ever_healthy, uint8_t healthy) { return (uin
 // CRC) means the RAM survived: a watchdog, brown-out or external reset.
 struct ResetRecord {
   uint16_t magic;
-  uint16_t sequence;             // iterations since start-up (wraps): it is alive
-  uint8_t state;                 // safety::State at the last refresh
-  uint8_t flying;                // armed with the collective above the throttle-low limit
-  uint8_t watchdog_recoveries;   // restores since the last power-on
-  uint8_t failsafe_reason;       // safety::Reason of a failsafe in progress (kNone if none)
-  float collective;              // the pilot's collective at the last refresh
-  quad::Vec3f gyro_bias_rad_s;   // so a restore needs no calibration
-  uint16_t crc;                  // CRC-16/CCITT over everything before it
+  uint16_t sequence;            // iterations since start-up (wraps): it is alive
+  uint8_t state;                // safety::State at the last refresh
+  uint8_t flying;               // armed with the collective above the throttle-low limit
+  uint8_t watchdog_recoveries;  // restores since the last power-on
+  uint8_t failsafe_reason;      // safety::Reason of a failsafe in progress (kNone if none)
+  float collective;             // the pilot's collective at the last refresh
+  quad::Vec3f gyro_bias_rad_s;  // so a restore needs no calibration
+  uint16_t crc;                 // CRC-16/CCITT over everything before it
 };
 constexpr uint16_t kResetRecordMagic = 0x51FC;
-void seal(ResetRecord& record);           // sets magic and crc
-bool intact(const ResetRecord& record);   // magic and crc match
+void seal(ResetRecord& record);          // sets magic and crc
+bool intact(const ResetRecord& record);  // magic and crc match
 
 enum class ResetKind : uint8_t { kPowerOn, kWatchdog, kBrownOut, kExternal, kWarm };
 // mcusr: hal::system::reset_cause() (the HAL adds the watchdog bit its interrupt left behind;
@@ -278,16 +277,16 @@ bool resume_armed(ResetKind kind, const ResetRecord& record);
 // What start-up takes from the record found in retained RAM (`saved`, possibly garbage).
 struct Recall {
   ResetKind kind;
-  bool resume;                   // come back armed (resume_armed())
-  uint8_t watchdog_recoveries;   // carried over from an intact record, +1 when resuming
-  float collective;              // to hold while resuming (else 0)
-  Reason failsafe_reason;        // a failsafe in progress when the reset came
-  quad::Vec3f gyro_bias_rad_s;   // the saved bias when resuming (else zero: calibrate)
+  bool resume;                  // come back armed (resume_armed())
+  uint8_t watchdog_recoveries;  // carried over from an intact record, +1 when resuming
+  float collective;             // to hold while resuming (else 0)
+  Reason failsafe_reason;       // a failsafe in progress when the reset came
+  quad::Vec3f gyro_bias_rad_s;  // the saved bias when resuming (else zero: calibrate)
 };
 Recall recall(const ResetRecord& saved, uint8_t mcusr);
 // Every iteration: the record of this one. "Flying" is armed with the commanded collective at or
 // above throttle_low_collective (idling on the ground is not worth coming back armed for).
-void refresh(ResetRecord& record, State state, Reason failsafe_reason, float collective,
-             float throttle_low_collective, const quad::Vec3f& gyro_bias_rad_s);
+void refresh(ResetRecord& record, State state, Reason failsafe_reason, float collective, float throttle_low_collective,
+             const quad::Vec3f& gyro_bias_rad_s);
 
 }  // namespace safety

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "scheduler.h"
 
 namespace sched {
@@ -14,9 +15,7 @@ void LoopStats::record(uint32_t busy_cycles, uint16_t ticks_seen) {
   if (ticks_seen > 1) missed_ += (uint32_t)(ticks_seen - 1);
 }
 
-uint32_t LoopStats::average_cycles() const {
-  return window_count_ ? (window_sum_ / window_count_) << 4 : 0;
-}
+uint32_t LoopStats::average_cycles() const { return window_count_ ? (window_sum_ / window_count_) << 4 : 0; }
 
 void LoopStats::reset_window() {
   window_sum_ = 0;
@@ -29,8 +28,7 @@ void LoopStats::reset() {
   *this = LoopStats(period);
 }
 
-Scheduler::Error Scheduler::init(const TaskSpec* tasks, TaskStats* stats, uint8_t count,
-                                 uint16_t loop_hz) {
+Scheduler::Error Scheduler::init(const TaskSpec* tasks, TaskStats* stats, uint8_t count, uint16_t loop_hz) {
   count_ = 0;
   if (count > kMaxTasks) return Error::kTooManyTasks;
   if (loop_hz == 0) return Error::kRateZero;

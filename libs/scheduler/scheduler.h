@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // scheduler.h - the firmware's task table and its timing statistics (ArduPilot AP_Scheduler in
 // miniature): each task has a rate that divides the loop rate and a time budget; the scheduler
 // runs what is due on every loop tick, measures each run, and counts overruns.
@@ -14,16 +15,16 @@ typedef uint32_t (*TickClock)();
 
 struct TaskSpec {
   void (*run)();
-  uint16_t rate_hz;     // must divide the loop rate
-  uint16_t budget_us;   // a run longer than this counts as an overrun
-  const char* name;     // program memory on the AVR (PSTR)
+  uint16_t rate_hz;    // must divide the loop rate
+  uint16_t budget_us;  // a run longer than this counts as an overrun
+  const char* name;    // program memory on the AVR (PSTR)
 };
 
 struct TaskStats {
   uint32_t runs;
   uint16_t last_us;
   uint16_t max_us;
-  uint16_t overruns;    // runs over budget (saturates)
+  uint16_t overruns;  // runs over budget (saturates)
 };
 
 // Per-iteration figures for the whole loop body (all tasks of one tick, plus the wiring code).
@@ -37,11 +38,11 @@ class LoopStats {
   void record(uint32_t busy_cycles, uint16_t ticks_seen);
 
   uint32_t last_cycles() const { return last_; }
-  uint32_t max_cycles() const { return max_; }              // since reset()
+  uint32_t max_cycles() const { return max_; }  // since reset()
   uint32_t window_max_cycles() const { return window_max_; }
-  uint32_t average_cycles() const;                          // over the current window
+  uint32_t average_cycles() const;  // over the current window
   uint32_t iterations() const { return iterations_; }
-  uint32_t overruns() const { return overruns_; }           // iterations longer than a period
+  uint32_t overruns() const { return overruns_; }  // iterations longer than a period
   uint32_t missed_ticks() const { return missed_; }
   // Starts a new averaging window (the report task calls it after printing).
   void reset_window();

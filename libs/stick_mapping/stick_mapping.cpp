@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "stick_mapping.h"
 
 #include <math.h>

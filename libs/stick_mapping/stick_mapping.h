@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // stick_mapping.h - the paper's receiver mapping: pilot stick pulses to setpoints.
 //
 // Receiver channels 1..4 (quad::ReceiverPulses index 0..3: throttle, roll, pitch, yaw) map to
@@ -29,9 +30,9 @@ constexpr float kDegToRad = 0.01745329252f;
 
 struct ChannelCalibration {
   uint16_t min_us = 1024;
-  uint16_t center_us = 1536;   // unused for the throttle
+  uint16_t center_us = 1536;  // unused for the throttle
   uint16_t max_us = 2048;
-  uint16_t deadband_us = 8;    // each side of the centre (the throttle: above min_us)
+  uint16_t deadband_us = 8;  // each side of the centre (the throttle: above min_us)
   bool reversed = false;
 };
 
@@ -63,7 +64,9 @@ class StickMapping {
   // The building blocks: a centred stick as -1..1, the throttle as 0..1.
   static float centered(const ChannelCalibration& cal, uint16_t pulse_us, float scale_below, float scale_above);
   float roll_normalized(uint16_t pulse_us) const { return centered(config_.roll, pulse_us, roll_.below, roll_.above); }
-  float pitch_normalized(uint16_t pulse_us) const { return centered(config_.pitch, pulse_us, pitch_.below, pitch_.above); }
+  float pitch_normalized(uint16_t pulse_us) const {
+    return centered(config_.pitch, pulse_us, pitch_.below, pitch_.above);
+  }
   float yaw_normalized(uint16_t pulse_us) const { return centered(config_.yaw, pulse_us, yaw_.below, yaw_.above); }
   float throttle_normalized(uint16_t pulse_us) const;
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // storage.h - versioned, CRC-checked records in the EEPROM: the one place the firmware keeps
 // what must survive a power cycle (the field calibration now, the MAVLink parameter store
 // later). Each user declares a Record (where, what, which layout) and keeps its data in a plain
@@ -32,19 +33,15 @@ constexpr uint16_t kCrcBytes = 2;
 constexpr uint16_t footprint(Record r) { return (uint16_t)(r.size + kHeaderBytes + kCrcBytes); }
 constexpr uint32_t end_of(Record r) { return (uint32_t)r.address + footprint(r); }
 // For static_asserts over the layout: records inside the chip and apart from each other.
-constexpr bool fits(Record r, uint16_t eeprom_bytes) {
-  return r.id != 0 && r.id != 0xFF && end_of(r) <= eeprom_bytes;
-}
-constexpr bool disjoint(const Record& a, const Record& b) {
-  return end_of(a) <= b.address || end_of(b) <= a.address;
-}
+constexpr bool fits(Record r, uint16_t eeprom_bytes) { return r.id != 0 && r.id != 0xFF && end_of(r) <= eeprom_bytes; }
+constexpr bool disjoint(const Record& a, const Record& b) { return end_of(a) <= b.address || end_of(b) <= a.address; }
 
 enum class Status : uint8_t {
   kOk,
-  kBlank,        // never written (erased cells)
-  kNewLayout,    // another id, version or size at that address: written by another layout
-  kBadCrc,       // header right, contents damaged (torn write, worn or flipped cells)
-  kOutOfRange,   // the record does not fit the EEPROM
+  kBlank,       // never written (erased cells)
+  kNewLayout,   // another id, version or size at that address: written by another layout
+  kBadCrc,      // header right, contents damaged (torn write, worn or flipped cells)
+  kOutOfRange,  // the record does not fit the EEPROM
 };
 // "ok", "blank", "new-layout", "bad-crc", "out-of-range", in program memory.
 const char* status_name(Status status);

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // framing.cpp - CRC, the message table, frame assembly, the receive parser and the version policy.
 #include <string.h>
 
@@ -191,8 +192,7 @@ bool Parser::feed(uint8_t byte) {
       memset(frame_.payload + frame_.length, 0, (size_t)(full_length_ - frame_.length));
       ++stats_.frames;
       return true;
-    default:
-      break;
+    default: break;
   }
   crc_ = crc_accumulate(byte, crc_);
   switch (state_) {
@@ -204,9 +204,7 @@ bool Parser::feed(uint8_t byte) {
       incompat_ = byte;
       state_ = State::kCompat;
       break;
-    case State::kCompat:
-      state_ = State::kSequence;
-      break;
+    case State::kCompat: state_ = State::kSequence; break;
     case State::kSequence:
       frame_.sequence = byte;
       state_ = State::kSystem;
@@ -242,9 +240,7 @@ bool Parser::feed(uint8_t byte) {
         state_ = State::kCrcLow;
       }
       break;
-    default:
-      state_ = State::kIdle;
-      break;
+    default: state_ = State::kIdle; break;
   }
   return false;
 }

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // messages.cpp - payload codecs. Each writes or reads the fields in MAVLink's wire order (sorted
 // by type size, largest first; extension fields after, in declaration order), as common.xml via
 // mavlink-mappings gives it; tests/telemetry checks every field against node-mavlink.
@@ -33,8 +34,8 @@ Heartbeat quadrotor_heartbeat(bool armed, uint32_t custom_mode, MavState state) 
   h.custom_mode = custom_mode;
   h.type = kMavTypeQuadrotor;
   h.autopilot = kMavAutopilotGeneric;
-  h.base_mode = (uint8_t)(kModeFlagCustomModeEnabled | kModeFlagStabilizeEnabled |
-                          kModeFlagManualInputEnabled | (armed ? kModeFlagSafetyArmed : 0));
+  h.base_mode = (uint8_t)(kModeFlagCustomModeEnabled | kModeFlagStabilizeEnabled | kModeFlagManualInputEnabled |
+                          (armed ? kModeFlagSafetyArmed : 0));
   h.system_status = (uint8_t)state;
   return h;
 }
@@ -65,9 +66,8 @@ SysStatus sys_status(const CraftStatus& c) {
   const uint32_t always = kSensorMotorOutputs | kSensorRcReceiver | kSensorAhrs | kSensorBattery;
   m.sensors_present = sensor_bits(c.sensors_present) | always;
   m.sensors_enabled = m.sensors_present;
-  m.sensors_health = sensor_bits(c.sensors_healthy & c.sensors_present) | kSensorMotorOutputs |
-                     kSensorBattery | (c.rc_link ? kSensorRcReceiver : 0) |
-                     (c.gyro_calibrated ? kSensorAhrs : 0);
+  m.sensors_health = sensor_bits(c.sensors_healthy & c.sensors_present) | kSensorMotorOutputs | kSensorBattery |
+                     (c.rc_link ? kSensorRcReceiver : 0) | (c.gyro_calibrated ? kSensorAhrs : 0);
   m.load_permille = c.load_permille > 1000 ? (uint16_t)1000 : c.load_permille;
   const float mv = c.battery_v * 1000.0f;
   m.voltage_battery_mv = mv <= 0.0f ? (uint16_t)0 : mv >= 65534.0f ? (uint16_t)65534 : (uint16_t)(mv + 0.5f);

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // mission.cpp - the mission protocol's payload codecs, fields in wire order (common.xml via
 // mavlink-mappings; tests/telemetry cross-checks each against node-mavlink).
 #include "telemetry.h"

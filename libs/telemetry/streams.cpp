@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // streams.cpp - stream periods from the link's byte budget, and which stream goes next.
 #include "hal/progmem.h"
 #include "telemetry.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // telemetry.h - MAVLink 2 (and 1) framing for the telemetry link on USART1 (the XBee), so
 // QGroundControl, MAVProxy and Mission Planner talk to this craft (docs/telemetry.md).
 //
@@ -30,8 +31,8 @@ namespace telemetry {
 // ---- protocol constants (mavlink.io, serialization) ---------------------------------------------
 constexpr uint8_t kStxV1 = 0xFE;
 constexpr uint8_t kStxV2 = 0xFD;
-constexpr uint8_t kHeaderBytesV1 = 6;    // STX len seq sysid compid msgid
-constexpr uint8_t kHeaderBytesV2 = 10;   // STX len incompat compat seq sysid compid msgid[3]
+constexpr uint8_t kHeaderBytesV1 = 6;   // STX len seq sysid compid msgid
+constexpr uint8_t kHeaderBytesV2 = 10;  // STX len incompat compat seq sysid compid msgid[3]
 constexpr uint8_t kChecksumBytes = 2;
 constexpr uint8_t kSignatureBytes = 13;
 constexpr uint8_t kIncompatSigned = 0x01;  // MAVLINK_IFLAG_SIGNED
@@ -75,32 +76,43 @@ struct MessageInfo {
   uint8_t base_length;
   uint8_t full_length;
   uint8_t crc_extra;
-  uint8_t received;   // 1 if Parser accepts it (what a ground station sends us)
+  uint8_t received;  // 1 if Parser accepts it (what a ground station sends us)
 };
 // The entry for `id`, copied out of flash; false if the id is not one this library knows.
 bool message_info(uint32_t id, MessageInfo* info);
 
-constexpr uint8_t kMaxPayloadBytes = 54;     // STATUSTEXT, the longest message sent
+constexpr uint8_t kMaxPayloadBytes = 54;  // STATUSTEXT, the longest message sent
 constexpr uint8_t kMaxFrameBytes = kHeaderBytesV2 + kMaxPayloadBytes + kChecksumBytes;  // 66
 constexpr uint8_t kMaxReceivedPayloadBytes = 38;  // MISSION_ITEM_INT, the longest one received
 
 // MAV_* enumeration values used here (common.xml).
-constexpr uint8_t kMavTypeQuadrotor = 2;          // MAV_TYPE_QUADROTOR
-constexpr uint8_t kMavTypeGcs = 6;                // MAV_TYPE_GCS
-constexpr uint8_t kMavAutopilotGeneric = 0;       // MAV_AUTOPILOT_GENERIC
-constexpr uint8_t kModeFlagCustomModeEnabled = 1; // MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
-constexpr uint8_t kModeFlagStabilizeEnabled = 16; // MAV_MODE_FLAG_STABILIZE_ENABLED
+constexpr uint8_t kMavTypeQuadrotor = 2;           // MAV_TYPE_QUADROTOR
+constexpr uint8_t kMavTypeGcs = 6;                 // MAV_TYPE_GCS
+constexpr uint8_t kMavAutopilotGeneric = 0;        // MAV_AUTOPILOT_GENERIC
+constexpr uint8_t kModeFlagCustomModeEnabled = 1;  // MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
+constexpr uint8_t kModeFlagStabilizeEnabled = 16;  // MAV_MODE_FLAG_STABILIZE_ENABLED
 constexpr uint8_t kModeFlagManualInputEnabled = 64;
-constexpr uint8_t kModeFlagSafetyArmed = 128;     // MAV_MODE_FLAG_SAFETY_ARMED
-enum class MavState : uint8_t {                   // MAV_STATE
-  kBoot = 1, kCalibrating = 2, kStandby = 3, kActive = 4, kCritical = 5, kEmergency = 6,
+constexpr uint8_t kModeFlagSafetyArmed = 128;  // MAV_MODE_FLAG_SAFETY_ARMED
+enum class MavState : uint8_t {                // MAV_STATE
+  kBoot = 1,
+  kCalibrating = 2,
+  kStandby = 3,
+  kActive = 4,
+  kCritical = 5,
+  kEmergency = 6,
 };
-constexpr uint8_t kMavlinkVersion = 3;            // HEARTBEAT.mavlink_version, fixed by the spec
-enum class Severity : uint8_t {                   // MAV_SEVERITY
-  kEmergency = 0, kAlert = 1, kCritical = 2, kError = 3, kWarning = 4, kNotice = 5, kInfo = 6,
+constexpr uint8_t kMavlinkVersion = 3;  // HEARTBEAT.mavlink_version, fixed by the spec
+enum class Severity : uint8_t {         // MAV_SEVERITY
+  kEmergency = 0,
+  kAlert = 1,
+  kCritical = 2,
+  kError = 3,
+  kWarning = 4,
+  kNotice = 5,
+  kInfo = 6,
   kDebug = 7,
 };
-constexpr uint8_t kParamTypeReal32 = 9;           // MAV_PARAM_TYPE_REAL32
+constexpr uint8_t kParamTypeReal32 = 9;  // MAV_PARAM_TYPE_REAL32
 constexpr uint8_t kParamIdChars = 16;
 constexpr uint8_t kStatustextChars = 50;
 
@@ -117,12 +129,12 @@ struct Heartbeat {
 Heartbeat quadrotor_heartbeat(bool armed, uint32_t custom_mode, MavState state);
 
 struct SysStatus {
-  uint32_t sensors_present;   // MAV_SYS_STATUS_SENSOR bits
+  uint32_t sensors_present;  // MAV_SYS_STATUS_SENSOR bits
   uint32_t sensors_enabled;
   uint32_t sensors_health;
-  uint16_t load_permille;     // main loop load, 0..1000
+  uint16_t load_permille;  // main loop load, 0..1000
   uint16_t voltage_battery_mv;
-  int16_t current_battery_ca; // 10 mA units, -1: not measured
+  int16_t current_battery_ca;  // 10 mA units, -1: not measured
   uint16_t drop_rate_comm_centipercent;
   uint16_t errors_comm;
   uint16_t errors_count[4];
@@ -147,16 +159,16 @@ struct GpsRawInt {
   // extensions
   int32_t alt_ellipsoid_mm;
   uint32_t h_acc_mm, v_acc_mm, vel_acc_mm_s, hdg_acc_degE5;
-  uint16_t yaw_cdeg;           // 0: not available
+  uint16_t yaw_cdeg;  // 0: not available
 };
 
 struct GlobalPositionInt {
   uint32_t time_boot_ms;
   int32_t lat_e7, lon_e7;
-  int32_t alt_mm;              // above mean sea level
-  int32_t relative_alt_mm;     // above home
+  int32_t alt_mm;                     // above mean sea level
+  int32_t relative_alt_mm;            // above home
   int16_t vx_cm_s, vy_cm_s, vz_cm_s;  // north, east, down
-  uint16_t hdg_cdeg;           // UINT16_MAX: unknown
+  uint16_t hdg_cdeg;                  // UINT16_MAX: unknown
 };
 
 constexpr uint8_t kRcChannelCount = 18;
@@ -164,36 +176,36 @@ struct RcChannels {
   uint32_t time_boot_ms;
   uint16_t chan_raw_us[kRcChannelCount];  // UINT16_MAX: unused
   uint8_t chancount;
-  uint8_t rssi;                           // 0..254, 255: unknown
+  uint8_t rssi;  // 0..254, 255: unknown
 };
 
 constexpr uint8_t kServoCount = 16;
 struct ServoOutputRaw {
-  uint32_t time_usec;          // wraps (uint32 in the message)
+  uint32_t time_usec;                  // wraps (uint32 in the message)
   uint16_t servo_raw_us[kServoCount];  // 9..16 are extension fields
   uint8_t port;
 };
 
 struct Statustext {
   Severity severity;
-  const char* text;      // NUL-terminated, up to kStatustextChars used (longer is cut)
-  bool text_in_flash;    // text is a PSTR (program memory on the AVR)
-  uint16_t id;           // extension: chunk group (0: single chunk)
-  uint8_t chunk_seq;     // extension
+  const char* text;    // NUL-terminated, up to kStatustextChars used (longer is cut)
+  bool text_in_flash;  // text is a PSTR (program memory on the AVR)
+  uint16_t id;         // extension: chunk group (0: single chunk)
+  uint8_t chunk_seq;   // extension
 };
 
 struct ParamValue {
   const char* param_id;  // NUL-terminated, up to kParamIdChars used
   float param_value;
-  uint8_t param_type;    // MAV_PARAM_TYPE
+  uint8_t param_type;  // MAV_PARAM_TYPE
   uint16_t param_count;
   uint16_t param_index;
 };
 
 struct CommandAck {
-  uint16_t command;      // MAV_CMD
-  uint8_t result;        // MAV_RESULT
-  uint8_t progress;      // extensions
+  uint16_t command;  // MAV_CMD
+  uint8_t result;    // MAV_RESULT
+  uint8_t progress;  // extensions
   int32_t result_param2;
   uint8_t target_system;
   uint8_t target_component;
@@ -203,7 +215,7 @@ struct CommandAck {
 // protocol version in use (VersionPolicy decides it).
 struct Sender {
   uint8_t system_id = 1;
-  uint8_t component_id = 1;   // MAV_COMP_ID_AUTOPILOT1
+  uint8_t component_id = 1;  // MAV_COMP_ID_AUTOPILOT1
   uint8_t sequence = 0;
   Version version = Version::kV2;
 };
@@ -228,12 +240,12 @@ struct Frame {
   uint8_t component_id;
   uint8_t sequence;
   Version version;
-  uint8_t length;    // payload bytes on the wire (before zero filling)
+  uint8_t length;                             // payload bytes on the wire (before zero filling)
   uint8_t payload[kMaxReceivedPayloadBytes];  // zero-filled up to the message's full length
 };
 
 struct ParserStats {
-  uint16_t frames;         // passed the CRC and handed out
+  uint16_t frames;  // passed the CRC and handed out
   uint16_t bad_crc;
   uint16_t unknown_id;     // not a message this craft receives
   uint16_t bad_length;     // a length the message cannot have: header dropped, STX hunted
@@ -254,8 +266,20 @@ class Parser {
 
  private:
   enum class State : uint8_t {
-    kIdle, kLength, kIncompat, kCompat, kSequence, kSystem, kComponent, kId0, kId1, kId2,
-    kPayload, kCrcLow, kCrcHigh, kSkip,
+    kIdle,
+    kLength,
+    kIncompat,
+    kCompat,
+    kSequence,
+    kSystem,
+    kComponent,
+    kId0,
+    kId1,
+    kId2,
+    kPayload,
+    kCrcLow,
+    kCrcHigh,
+    kSkip,
   };
   void header_done();
   void skip_rest(uint16_t* counter);
@@ -264,20 +288,22 @@ class Parser {
   ParserStats stats_;
   State state_;
   uint8_t incompat_;
-  uint8_t received_;      // payload bytes so far
+  uint8_t received_;  // payload bytes so far
   uint8_t crc_extra_;
   uint8_t full_length_;
   uint16_t crc_;
-  uint16_t skip_;         // bytes left of a frame being consumed unread
+  uint16_t skip_;  // bytes left of a frame being consumed unread
 };
 
 // Received messages: each decode() returns false (and leaves `m` alone) if the frame holds
 // another message. Text fields come out NUL-terminated.
-struct ParamRequestList { uint8_t target_system, target_component; };
+struct ParamRequestList {
+  uint8_t target_system, target_component;
+};
 struct ParamRequestRead {
   uint8_t target_system, target_component;
   char param_id[kParamIdChars + 1];
-  int16_t param_index;   // -1: look up by param_id
+  int16_t param_index;  // -1: look up by param_id
 };
 struct ParamSet {
   uint8_t target_system, target_component;
@@ -287,9 +313,9 @@ struct ParamSet {
 };
 struct CommandLong {
   uint8_t target_system, target_component;
-  uint16_t command;      // MAV_CMD
+  uint16_t command;  // MAV_CMD
   uint8_t confirmation;
-  float param[7];        // param1..param7
+  float param[7];  // param1..param7
 };
 struct GcsHeartbeat {
   uint8_t type, autopilot, base_mode, system_status, mavlink_version;
@@ -307,12 +333,12 @@ struct MissionCount {
 struct MissionItemInt {
   uint8_t target_system, target_component;
   uint16_t seq;
-  uint8_t frame;          // MAV_FRAME
-  uint16_t command;       // MAV_CMD (16: NAV_WAYPOINT)
+  uint8_t frame;     // MAV_FRAME
+  uint16_t command;  // MAV_CMD (16: NAV_WAYPOINT)
   uint8_t current, autocontinue;
-  float param[4];         // param1..param4
-  int32_t x, y;           // latitude, longitude in 1e-7 degree (global frames)
-  float z;                // altitude, m
+  float param[4];  // param1..param4
+  int32_t x, y;    // latitude, longitude in 1e-7 degree (global frames)
+  float z;         // altitude, m
   uint8_t mission_type;
 };
 struct MissionRequestInt {
@@ -322,19 +348,25 @@ struct MissionRequestInt {
 };
 struct MissionAck {
   uint8_t target_system, target_component;
-  uint8_t type;           // MAV_MISSION_RESULT
+  uint8_t type;  // MAV_MISSION_RESULT
   uint8_t mission_type;
   uint32_t opaque_id;
 };
-struct MissionRequestList { uint8_t target_system, target_component, mission_type; };
-struct MissionClearAll { uint8_t target_system, target_component, mission_type; };
+struct MissionRequestList {
+  uint8_t target_system, target_component, mission_type;
+};
+struct MissionClearAll {
+  uint8_t target_system, target_component, mission_type;
+};
 struct MissionCurrent {
   uint16_t seq;
-  uint16_t total;         // extensions
+  uint16_t total;  // extensions
   uint8_t mission_state, mission_mode;
   uint32_t mission_id, fence_id, rally_points_id;
 };
-struct MissionItemReached { uint16_t seq; };
+struct MissionItemReached {
+  uint16_t seq;
+};
 
 uint8_t encode(Sender& s, const MissionCount& m, uint8_t* frame);
 uint8_t encode(Sender& s, const MissionItemInt& m, uint8_t* frame);
@@ -384,15 +416,15 @@ constexpr uint32_t kSensorBattery = 1UL << 25;
 
 struct CraftStatus {
   bool armed;
-  bool failsafe;             // a failsafe flies the craft (hold or descend)
-  bool gyro_calibrated;      // false: still calibrating at start-up
+  bool failsafe;         // a failsafe flies the craft (hold or descend)
+  bool gyro_calibrated;  // false: still calibrating at start-up
   bool rc_link;
-  uint8_t sensors_present;   // quad::SensorBit: found at start-up
-  uint8_t sensors_healthy;   // quad::SensorBit: answering now
-  uint16_t load_permille;    // main loop busy time / period
+  uint8_t sensors_present;  // quad::SensorBit: found at start-up
+  uint8_t sensors_healthy;  // quad::SensorBit: answering now
+  uint16_t load_permille;   // main loop busy time / period
   float battery_v;
   int8_t battery_remaining_pct;  // -1: not estimated
-  uint16_t errors_comm;      // receive frames dropped on this link
+  uint16_t errors_comm;          // receive frames dropped on this link
 };
 // BOOT while the gyro calibrates, CRITICAL in a failsafe, ACTIVE armed, STANDBY otherwise.
 MavState mav_state(const CraftStatus& c);
@@ -474,7 +506,7 @@ class StreamScheduler {
 // Counts what the link sent and what it dropped: a frame goes out whole or not at all.
 struct TxStats {
   uint16_t frames;
-  uint16_t dropped;   // did not fit in the transmit ring
+  uint16_t dropped;  // did not fit in the transmit ring
 };
 // True if a frame of `frame_bytes` fits in `tx_space` (then queue it); counts either way.
 bool admit_frame(TxStats& stats, uint8_t frame_bytes, uint8_t tx_space);

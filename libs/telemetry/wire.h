@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // wire.h - little-endian field access for the payload codecs (internal to libs/telemetry).
 //
 // Both the AVR and the host are little-endian with IEEE 754 floats, as MAVLink's wire format is,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // textfmt.h - number to text without printf, for the console and the CSV logger.
 //
 // Digits come from subtracting powers of ten: on the ATmega2560 that is about 5x cheaper than

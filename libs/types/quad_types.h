@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // quad_types.h - the types every library speaks, with units on every field.
 //
 // Frames and signs (used throughout, and by the model and the simulator):
@@ -19,11 +20,11 @@ struct Vec3f {
 
 // One IMU reading, already scaled to SI units and rotated into the body frame.
 struct ImuSample {
-  Vec3f accel_m_s2;   // specific force; about (0, 0, -9.81) when level and still
-  Vec3f gyro_rad_s;   // body rates p, q, r
-  Vec3f mag_gauss;    // magnetic field
-  uint32_t t_us;      // clock::now_us() when the accelerometer/gyro burst was read
-  uint8_t healthy;    // bit mask of SensorBit
+  Vec3f accel_m_s2;  // specific force; about (0, 0, -9.81) when level and still
+  Vec3f gyro_rad_s;  // body rates p, q, r
+  Vec3f mag_gauss;   // magnetic field
+  uint32_t t_us;     // clock::now_us() when the accelerometer/gyro burst was read
+  uint8_t healthy;   // bit mask of SensorBit
 };
 
 enum SensorBit : uint8_t {
@@ -38,12 +39,12 @@ enum SensorBit : uint8_t {
 struct AttitudeState {
   float roll_rad;
   float pitch_rad;
-  float yaw_rad;            // heading from north, (-pi, pi]
-  float roll_rate_rad_s;    // p
-  float pitch_rate_rad_s;   // q
-  float yaw_rate_rad_s;     // r
-  float altitude_m;         // above the start point, up positive
-  float climb_rate_m_s;     // up positive
+  float yaw_rad;           // heading from north, (-pi, pi]
+  float roll_rate_rad_s;   // p
+  float pitch_rate_rad_s;  // q
+  float yaw_rate_rad_s;    // r
+  float altitude_m;        // above the start point, up positive
+  float climb_rate_m_s;    // up positive
 };
 
 // What an attitude axis of Setpoints commands (Crazyflie's setpoint modes): the angle (the law
@@ -58,10 +59,10 @@ enum class VerticalMode : uint8_t { kCollective, kAltitude, kClimbRate };
 // and the default modes are the sticks' angle mode ({roll, pitch, yaw rate, collective}
 // initialisers keep meaning that); a field is used only in the mode that names it.
 struct Setpoints {
-  float roll_rad;           // angle setpoint, +-45 deg at full stick (AxisMode::kAngle)
+  float roll_rad;  // angle setpoint, +-45 deg at full stick (AxisMode::kAngle)
   float pitch_rad;
-  float yaw_rate_rad_s;     // +-135 deg/s at full stick (yaw_mode kRate)
-  float collective;         // 0..1 throttle
+  float yaw_rate_rad_s;        // +-135 deg/s at full stick (yaw_mode kRate)
+  float collective;            // 0..1 throttle
   float roll_rate_rad_s = 0;   // roll_mode kRate
   float pitch_rate_rad_s = 0;  // pitch_mode kRate
   float yaw_rad = 0;           // heading from north, (-pi, pi] (yaw_mode kAngle)
@@ -76,10 +77,10 @@ struct Setpoints {
 // The four virtual commands U1..U4 of the paper's Eq. (2), normalized: collective 0..1, the
 // torques -1..1 of the mixer's authority.
 struct VirtualCommands {
-  float collective;   // U1
-  float roll;         // U2
-  float pitch;        // U3
-  float yaw;          // U4
+  float collective;  // U1
+  float roll;        // U2
+  float pitch;       // U3
+  float yaw;         // U4
 };
 
 constexpr uint8_t kMotorCount = 4;
@@ -95,8 +96,8 @@ struct MotorPulses {
 // altitude hold (a seventh channel; silent on a six-channel receiver).
 struct ReceiverPulses {
   uint16_t pulse_us[kReceiverChannels];
-  uint8_t fresh;        // bit n: channel n had a new pulse since the last read
-  uint32_t t_us;        // clock::now_us() of the newest pulse
+  uint8_t fresh;  // bit n: channel n had a new pulse since the last read
+  uint32_t t_us;  // clock::now_us() of the newest pulse
 };
 
 // ---- barometer (libs/imu, BMP085) ----------------------------------------------------------
@@ -105,7 +106,7 @@ struct ReceiverPulses {
 struct BaroSample {
   float pressure_pa;
   float temperature_c;
-  uint32_t t_us;      // clock::now_us() of the loop that read the pressure conversion
+  uint32_t t_us;  // clock::now_us() of the loop that read the pressure conversion
 };
 
 }  // namespace quad

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The vertical estimator against a known trajectory with BMP085-like noise and drift, an
 // accelerometer with noise and bias, and a barometer that stops; the altitude-hold stick, the
 // hover learner and the landing detector. The error bounds are the ones docs/altitude.md states.
@@ -42,10 +43,11 @@ struct Scores {
 
 // Flies `truth(t)` for `seconds`, scoring from `score_from` s. accel_bias(t) and baro_drift(t) add
 // to the sensors; baro_ok(t) false: no barometer reading.
-Scores fly(altitude::VerticalEstimator& est, const std::function<Truth(float)>& truth, float seconds, float score_from,
-        uint32_t seed, const std::function<float(float)>& accel_bias = [](float) { return 0.3f; },
-        const std::function<float(float)>& baro_drift = [](float) { return 0.0f; },
-        const std::function<bool(float)>& baro_ok = [](float) { return true; }) {
+Scores fly(
+    altitude::VerticalEstimator& est, const std::function<Truth(float)>& truth, float seconds, float score_from,
+    uint32_t seed, const std::function<float(float)>& accel_bias = [](float) { return 0.3f; },
+    const std::function<float(float)>& baro_drift = [](float) { return 0.0f; },
+    const std::function<bool(float)>& baro_ok = [](float) { return true; }) {
   std::mt19937 rng(seed);
   std::normal_distribution<float> baro_n(0, kBaroNoise_m), acc_n(0, kAccelNoise_m_s2);
   Scores r;
@@ -93,12 +95,20 @@ TEST(VerticalEstimator, HoverWithNoiseAndBias) {
   // over 10 seeds, with 0.3 m baro noise, 0.5 m/s^2 accelerometer noise and 0.3 m/s^2 bias.
   for (uint32_t seed = 1; seed <= 10; ++seed) {
     altitude::VerticalEstimator est = airborne();
-    const Scores r = fly(est, [](float t) { Truth x = hover(t); x.h = 0; return x; }, 80, 20, seed);
+    const Scores r = fly(
+        est,
+        [](float t) {
+          Truth x = hover(t);
+          x.h = 0;
+          return x;
+        },
+        80, 20, seed);
     EXPECT_LT(r.h_rms, 0.15f) << seed;
     EXPECT_LT(r.h_max, 0.45f) << seed;
     EXPECT_LT(r.v_rms, 0.15f) << seed;
     EXPECT_NEAR(est.accel_bias_m_s2(), 0.3f, 0.1f) << seed;
-    if (seed == 1) std::printf("hover: h rms %.3f max %.3f m, v rms %.3f max %.3f m/s\n", r.h_rms, r.h_max, r.v_rms, r.v_max);
+    if (seed == 1)
+      std::printf("hover: h rms %.3f max %.3f m, v rms %.3f max %.3f m/s\n", r.h_rms, r.h_max, r.v_rms, r.v_max);
   }
 }
 
@@ -106,10 +116,18 @@ TEST(VerticalEstimator, TracksClimbAndDescent) {
   // Bound: through +-2.5 m/s and 3.2 m/s^2: height RMS < 0.2 m, climb rate RMS < 0.2 m/s.
   for (uint32_t seed = 1; seed <= 5; ++seed) {
     altitude::VerticalEstimator est = airborne();
-    const Scores r = fly(est, [](float t) { Truth x = wave(t); x.h -= 7.0f; return x; }, 60, 15, seed);
+    const Scores r = fly(
+        est,
+        [](float t) {
+          Truth x = wave(t);
+          x.h -= 7.0f;
+          return x;
+        },
+        60, 15, seed);
     EXPECT_LT(r.h_rms, 0.2f) << seed;
     EXPECT_LT(r.v_rms, 0.2f) << seed;
-    if (seed == 1) std::printf("wave: h rms %.3f max %.3f m, v rms %.3f max %.3f m/s\n", r.h_rms, r.h_max, r.v_rms, r.v_max);
+    if (seed == 1)
+      std::printf("wave: h rms %.3f max %.3f m, v rms %.3f max %.3f m/s\n", r.h_rms, r.h_max, r.v_rms, r.v_max);
   }
 }
 
@@ -118,8 +136,12 @@ TEST(VerticalEstimator, AccelerometerBiasStepIsLearnt) {
   // peaks near 0.4 tau^2 per m/s^2 of step (tau 2.5 s: 1.0 m) and the bias state follows within
   // 30 s. A step is the worst case; a thermal bias drifts over minutes.
   altitude::VerticalEstimator est = airborne();
-  const Scores r = fly(est, [](float) { return Truth{0, 0, 0}; }, 60, 0, 3,
-                    [](float t) { return t < 30 ? 0.3f : 0.8f; });
+  const Scores r = fly(
+      est,
+      [](float) {
+        return Truth{0, 0, 0};
+      },
+      60, 0, 3, [](float t) { return t < 30 ? 0.3f : 0.8f; });
   EXPECT_LT(r.h_max, 1.2f);
   EXPECT_NEAR(est.accel_bias_m_s2(), 0.8f, 0.1f);
   std::printf("bias step 0.5 m/s^2: worst h %.3f m\n", r.h_max);
@@ -130,8 +152,12 @@ TEST(VerticalEstimator, BaroDriftOnTheGroundIsAbsorbedInFlightFollowed) {
   // height stays 0 (the offset follows); at arming the height starts at 0 within 0.3 m.
   altitude::VerticalEstimator est;
   est.set_on_ground(true);
-  fly(est, [](float) { return Truth{0, 0, 0}; }, 60, 0, 4, [](float) { return 0.2f; },
-      [](float t) { return 1.5f * t / 60.0f; });
+  fly(
+      est,
+      [](float) {
+        return Truth{0, 0, 0};
+      },
+      60, 0, 4, [](float) { return 0.2f; }, [](float t) { return 1.5f * t / 60.0f; });
   EXPECT_EQ(est.height_m(), 0.0f);
   EXPECT_NEAR(est.baro_offset_m(), 101.5f, 0.3f);
   EXPECT_NEAR(est.accel_bias_m_s2(), 0.2f, 0.05f);
@@ -230,7 +256,7 @@ TEST(AltitudeHold, StickCentreHoldsDeflectionClimbsAtTheLimits) {
 
 TEST(AltitudeHold, EngagesInTheAirHoldsAndSlewsTheClimbRate) {
   altitude::AltitudeHold hold;
-  EXPECT_FALSE(hold.update(true, true, true, 0.1f, 0, kDt, 0.5f));  // on the ground: not yet
+  EXPECT_FALSE(hold.update(true, true, true, 0.1f, 0, kDt, 0.5f));   // on the ground: not yet
   EXPECT_FALSE(hold.update(true, false, true, 3.0f, 0, kDt, 0.5f));  // no estimate
   ASSERT_TRUE(hold.update(true, true, true, 3.0f, 0, kDt, 0.5f));
   quad::Setpoints pilot = {0.1f, 0, 0, 0.5f};
@@ -271,8 +297,10 @@ TEST(LandDetector, NeedsStillAndPushingDownForTheTriggerTime) {
   for (int i = 0; i < 99; ++i) EXPECT_FALSE(land.update(quad::VerticalMode::kClimbRate, 0.05f, 0.3f, 0.5f, 10));
   EXPECT_TRUE(land.update(quad::VerticalMode::kClimbRate, 0.05f, 0.3f, 0.5f, 10));
   EXPECT_FALSE(land.update(quad::VerticalMode::kClimbRate, -0.5f, 0.3f, 0.5f, 10));  // still sinking: in the air
-  for (int i = 0; i < 200; ++i) EXPECT_FALSE(land.update(quad::VerticalMode::kClimbRate, 0.0f, 0.5f, 0.5f, 10));  // hovering
-  for (int i = 0; i < 200; ++i) EXPECT_FALSE(land.update(quad::VerticalMode::kCollective, 0.0f, 0.3f, 0.5f, 10));  // no vertical mode
+  for (int i = 0; i < 200; ++i)
+    EXPECT_FALSE(land.update(quad::VerticalMode::kClimbRate, 0.0f, 0.5f, 0.5f, 10));  // hovering
+  for (int i = 0; i < 200; ++i)
+    EXPECT_FALSE(land.update(quad::VerticalMode::kCollective, 0.0f, 0.3f, 0.5f, 10));  // no vertical mode
 }
 
 TEST(Airborne, ArmedValidAndNotLanded) {

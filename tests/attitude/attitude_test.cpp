@@ -1,10 +1,11 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Estimation against independent references: a direction-cosine matrix built from Euler angles
 // for what the sensors see at a known attitude, closed-form responses of the complementary
 // filter, and the ISA standard atmosphere for altitude.
 #include <gtest/gtest.h>
 
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <random>
 #include <vector>
@@ -32,9 +33,7 @@ V3 ned_to_body(double roll, double pitch, double yaw, V3 v) {
 quad::Vec3f f3(V3 v) { return {(float)v.x, (float)v.y, (float)v.z}; }
 
 // What a still accelerometer reads: specific force = -gravity, gravity = (0, 0, g) in NED.
-quad::Vec3f still_accel(double roll, double pitch) {
-  return f3(ned_to_body(roll, pitch, 0.0, {0, 0, -kG}));
-}
+quad::Vec3f still_accel(double roll, double pitch) { return f3(ned_to_body(roll, pitch, 0.0, {0, 0, -kG})); }
 
 double angle_error(double a, double b) { return std::remainder(a - b, 2 * M_PI); }
 
@@ -445,8 +444,8 @@ TEST(EarthAcceleration, StillIsZeroAtAnyAttitudeAndMotionComesBackOut) {
 
 TEST(SampleDt, IsTheTimeTheSamplesSpanBoundedBothWays) {
   EXPECT_FLOAT_EQ(attitude::sample_dt_s(20000, 10000), 0.01f);
-  EXPECT_FLOAT_EQ(attitude::sample_dt_s(40000, 10000), 0.03f);             // two missed ticks: longer
-  EXPECT_FLOAT_EQ(attitude::sample_dt_s(9990, 0xFFFFFFFFu - 9), 0.01f);     // across the wrap
+  EXPECT_FLOAT_EQ(attitude::sample_dt_s(40000, 10000), 0.03f);                         // two missed ticks: longer
+  EXPECT_FLOAT_EQ(attitude::sample_dt_s(9990, 0xFFFFFFFFu - 9), 0.01f);                // across the wrap
   EXPECT_FLOAT_EQ(attitude::sample_dt_s(2000000, 1000000), attitude::kMaxSampleDt_s);  // a 1 s stall
   EXPECT_FLOAT_EQ(attitude::sample_dt_s(5000, 5000), attitude::kMinSampleDt_s);        // same sample
   EXPECT_FLOAT_EQ(attitude::sample_dt_s(5000, 5100), attitude::kMaxSampleDt_s);        // out of order: a wrap-size gap
@@ -508,7 +507,7 @@ TEST(GpsAcceleration, StaleGappedGlitchedOrGarbageGivesNone) {
   EXPECT_FALSE(g.valid(6000u));
   g.add_velocity(5.0f, 0.0f, 7000u);  // but the next one pairs with it
   EXPECT_NEAR(g.north_m_s2(7000u), 1.0f, 1e-5);
-  g.add_velocity(NAN, 0.0f, 8000u);   // garbage is not a fix
+  g.add_velocity(NAN, 0.0f, 8000u);  // garbage is not a fix
   EXPECT_NEAR(g.north_m_s2(8000u), 1.0f, 1e-5);
   g.add_velocity(25.0f, 0.0f, 8000u);  // 20 m/s^2 in a second: a glitch
   EXPECT_FALSE(g.valid(8000u));
@@ -537,11 +536,19 @@ FlightError accelerating_flight_error_deg(bool use_gps) {
   auto angles = [](double t, double& roll, double& pitch, double& roll_rate, double& pitch_rate) {
     // 0 until 2 s, ramps over 1.5 s to (-12, -20) deg, held until 11 s, back over 1.5 s.
     double s = 0, ds = 0;
-    if (t > 2.0 && t < 3.5) { s = (t - 2.0) / 1.5; ds = 1 / 1.5; }
-    else if (t >= 3.5 && t <= 11.0) { s = 1; }
-    else if (t > 11.0 && t < 12.5) { s = 1 - (t - 11.0) / 1.5; ds = -1 / 1.5; }
-    roll = -12 * kDeg * s; pitch = -20 * kDeg * s;
-    roll_rate = -12 * kDeg * ds; pitch_rate = -20 * kDeg * ds;
+    if (t > 2.0 && t < 3.5) {
+      s = (t - 2.0) / 1.5;
+      ds = 1 / 1.5;
+    } else if (t >= 3.5 && t <= 11.0) {
+      s = 1;
+    } else if (t > 11.0 && t < 12.5) {
+      s = 1 - (t - 11.0) / 1.5;
+      ds = -1 / 1.5;
+    }
+    roll = -12 * kDeg * s;
+    pitch = -20 * kDeg * s;
+    roll_rate = -12 * kDeg * ds;
+    pitch_rate = -20 * kDeg * ds;
   };
   auto sample = [&](double t) {
     double r, p, rd, pd;
@@ -569,12 +576,16 @@ FlightError accelerating_flight_error_deg(bool use_gps) {
     const double ay_b = std::sin(r) * T;
     vn += (ax_b * std::cos(yaw) - ay_b * std::sin(yaw)) * dt;
     ve += (ax_b * std::sin(yaw) + ay_b * std::cos(yaw)) * dt;
-    if (k % 100 == 0) { sent.push_back({t, vn}); sent_e.push_back(ve); }
+    if (k % 100 == 0) {
+      sent.push_back({t, vn});
+      sent_e.push_back(ve);
+    }
     const uint32_t now_ms = (uint32_t)(k * 10);
     for (size_t i = 0; i < sent.size(); ++i) {
       if (std::abs(sent[i].first + 0.6 - t) < dt / 2) gps.add_velocity((float)sent[i].second, (float)sent_e[i], now_ms);
     }
-    if (use_gps && k % 10 == 0) est.set_earth_acceleration(gps.north_m_s2(now_ms), gps.east_m_s2(now_ms), gps.valid(now_ms));
+    if (use_gps && k % 10 == 0)
+      est.set_earth_acceleration(gps.north_m_s2(now_ms), gps.east_m_s2(now_ms), gps.valid(now_ms));
     est.update(s, quad::kSensorAccel | quad::kSensorGyro | quad::kSensorMag, (float)dt);
     const double e = std::max(std::abs(est.state().roll_rad - r), std::abs(est.state().pitch_rad - p)) / kDeg;
     worst = std::max(worst, e);
@@ -586,9 +597,10 @@ FlightError accelerating_flight_error_deg(bool use_gps) {
 TEST(Estimator, GpsAccelerationKeepsTheTiltOfASustainedManoeuvre) {
   const FlightError without = accelerating_flight_error_deg(false);
   const FlightError with = accelerating_flight_error_deg(true);
-  std::printf("sustained 20 deg / 12 deg manoeuvre, worst tilt error whole / held: accelerometer only %.1f / %.1f deg, "
-              "with GPS acceleration %.1f / %.1f deg\n",
-              without.worst_deg, without.held_deg, with.worst_deg, with.held_deg);
+  std::printf(
+      "sustained 20 deg / 12 deg manoeuvre, worst tilt error whole / held: accelerometer only %.1f / %.1f deg, "
+      "with GPS acceleration %.1f / %.1f deg\n",
+      without.worst_deg, without.held_deg, with.worst_deg, with.held_deg);
   EXPECT_GT(without.held_deg, 10.0);  // the level-looking accelerometer wins
   // The GPS acceleration comes a second late: the start and end of the manoeuvre are on the
   // gyro alone (tau 4 s), and the held part settles on the corrected reference.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include <gtest/gtest.h>
 
 #include "battery.h"
@@ -39,7 +40,7 @@ TEST(Battery, FiltersASpike) {
   feed(m, 16.0f, 1.0f);
   m.update(counts(12.0f), kDt);  // one bad conversion
   EXPECT_GT(m.pack_v(), 15.0f);
-  feed(m, 14.0f, 3.0f);          // a real change gets through within a few time constants
+  feed(m, 14.0f, 3.0f);  // a real change gets through within a few time constants
   EXPECT_NEAR(m.pack_v(), 14.0f, 0.05f);
 }
 

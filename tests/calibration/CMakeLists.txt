@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # The fits against the GY-80 chip models with known errors (through the real drivers on the
 # emulated bus), the gestures, the console commands and the session's steps.
 quad_gtest(calibration_test SOURCES calibration_test.cpp fits_test.cpp

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The record, the corrector, gestures, console commands and the session's procedures, on
 // synthetic inputs (the fits against the chip models are in fits_test.cpp).
 #include <gtest/gtest.h>
@@ -75,7 +76,8 @@ TEST(Record, TheCorrectorAppliesOffsetScaleTrimAndIron) {
   c.done |= calibration::kDoneLevel;
   corr.configure(c);
   EXPECT_TRUE(corr.trimmed());
-  quad::ImuSample t = {{0.0872f * 9.8f / 1.1f + 0.5f, -0.5f, -0.9962f * 9.8f + 0.2f}, {0, 0, 0.1f}, {0.1f, 0, -0.1f}, 0, 0x0F};
+  quad::ImuSample t = {
+      {0.0872f * 9.8f / 1.1f + 0.5f, -0.5f, -0.9962f * 9.8f + 0.2f}, {0, 0, 0.1f}, {0.1f, 0, -0.1f}, 0, 0x0F};
   corr.apply(t, 0x0F);
   EXPECT_NEAR(t.accel_m_s2.x, 0.0f, 1e-3);
   EXPECT_NEAR(t.accel_m_s2.z, -9.8f, 1e-3);
@@ -99,11 +101,11 @@ TEST(Record, TransmitterCalibrationReplacesTheSticksEnds) {
 
 TEST(Record, StickPlausibility) {
   EXPECT_TRUE(calibration::plausible_stick({1100, 1500, 1900}, true));
-  EXPECT_FALSE(calibration::plausible_stick({1400, 1500, 1600}, true));   // barely moved
-  EXPECT_FALSE(calibration::plausible_stick({1100, 1800, 1900}, true));   // centre near an end
-  EXPECT_TRUE(calibration::plausible_stick({1100, 0, 1900}, false));      // the throttle has none
-  EXPECT_FALSE(calibration::plausible_stick({700, 1500, 1900}, true));    // not a servo pulse
-  EXPECT_FALSE(calibration::plausible_stick({0xFFFF, 0, 0}, true));       // never seen
+  EXPECT_FALSE(calibration::plausible_stick({1400, 1500, 1600}, true));  // barely moved
+  EXPECT_FALSE(calibration::plausible_stick({1100, 1800, 1900}, true));  // centre near an end
+  EXPECT_TRUE(calibration::plausible_stick({1100, 0, 1900}, false));     // the throttle has none
+  EXPECT_FALSE(calibration::plausible_stick({700, 1500, 1900}, true));   // not a servo pulse
+  EXPECT_FALSE(calibration::plausible_stick({0xFFFF, 0, 0}, true));      // never seen
 }
 
 // ---- gestures ----------------------------------------------------------------------------
@@ -201,9 +203,7 @@ class SessionTest : public ::testing::Test {
   bool throttle_low = true;
   bool link = true;
 
-  calibration::Inputs in() {
-    return calibration::Inputs{now_ms, armed, throttle_low, link, &rx, &raw, 0x07, 0x0F};
-  }
+  calibration::Inputs in() { return calibration::Inputs{now_ms, armed, throttle_low, link, &rx, &raw, 0x07, 0x0F}; }
   void step(int n = 1) {
     for (int i = 0; i < n; ++i) {
       now_ms += 10;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The accelerometer and compass fits on samples from the GY-80 chip models with known offsets,
 // scales, misalignment and hard/soft iron, read through the real drivers on the emulated bus.
 // Each recovers the errors within the bounds docs/calibration.md states, over noise seeds.
@@ -78,12 +79,12 @@ class Fits : public testbus::Gy80Bus {
 // The six faces as rotations: +x down (nose down), -x down, +y down (right side), ...
 Mat3 face_rotation(int face) {
   switch (face) {
-    case 0: return rot_y(kPi / 2);     // nose straight down: body x along gravity
-    case 1: return rot_y(-kPi / 2);    // nose straight up
-    case 2: return rot_x(-kPi / 2);    // left side down: body y up
-    case 3: return rot_x(kPi / 2);     // right side down
-    case 4: return rot_x(kPi);         // upside down
-    default: return rot_x(0);          // level
+    case 0: return rot_y(kPi / 2);   // nose straight down: body x along gravity
+    case 1: return rot_y(-kPi / 2);  // nose straight up
+    case 2: return rot_x(-kPi / 2);  // left side down: body y up
+    case 3: return rot_x(kPi / 2);   // right side down
+    case 4: return rot_x(kPi);       // upside down
+    default: return rot_x(0);        // level
   }
 }
 
@@ -124,8 +125,8 @@ TEST_F(Fits, SixPositionRecoversOffsetAndScaleOverNoiseSeeds) {
   }
   std::printf("six-position over 8 seeds: offset error <= %.4f m/s^2, scale error <= %.4f %%, residual <= %.4f m/s^2\n",
               worst_offset, 100 * worst_scale, worst_residual);
-  EXPECT_LT(worst_offset, 0.02);   // 2 mg
-  EXPECT_LT(worst_scale, 0.002);   // 0.2 %
+  EXPECT_LT(worst_offset, 0.02);  // 2 mg
+  EXPECT_LT(worst_scale, 0.002);  // 0.2 %
   EXPECT_LT(worst_residual, 0.05);
 }
 
@@ -154,8 +155,8 @@ TEST_F(Fits, FacesAreRecognisedOnlyAlongAnAxis) {
   EXPECT_EQ(calibration::face_of({0, 0, -9.8f}), 5);
   EXPECT_EQ(calibration::face_of({9.7f, 0.5f, 0.3f}), 0);
   EXPECT_EQ(calibration::face_of({0, -9.8f, 0}), 3);
-  EXPECT_EQ(calibration::face_of({6.9f, 0, 6.9f}), -1);   // on an edge
-  EXPECT_EQ(calibration::face_of({0, 0, -3.0f}), -1);     // free fall
+  EXPECT_EQ(calibration::face_of({6.9f, 0, 6.9f}), -1);  // on an edge
+  EXPECT_EQ(calibration::face_of({0, 0, -3.0f}), -1);    // free fall
 }
 
 // A tumbling path through every attitude: three incommensurate rotations.
@@ -175,8 +176,8 @@ TEST_F(Fits, CompassRecoversHardAndSoftIronOverNoiseSeeds) {
     }
     const uint8_t coverage = fit.coverage();
     const calibration::EllipsoidFit::Result r = fit.solve();
-    ASSERT_TRUE(r.ok) << "seed " << seed << " residual " << r.residual << " coverage " << (int)coverage
-                      << " ratio " << r.axis_ratio << " field " << r.field_gauss;
+    ASSERT_TRUE(r.ok) << "seed " << seed << " residual " << r.residual << " coverage " << (int)coverage << " ratio "
+                      << r.axis_ratio << " field " << r.field_gauss;
     const float h[3] = {r.hard_iron_gauss.x, r.hard_iron_gauss.y, r.hard_iron_gauss.z};
     for (int i = 0; i < 3; ++i) worst_hard = std::max(worst_hard, std::fabs(h[i] - e.offset[i]));
     // W M must be a multiple of the identity (no rotation, no stretch left).
@@ -216,10 +217,11 @@ TEST_F(Fits, CompassRecoversHardAndSoftIronOverNoiseSeeds) {
       worst_heading = std::max(worst_heading, std::fabs(d));
     }
   }
-  std::printf("compass over 6 seeds: hard iron error <= %.4f G, soft iron shape error <= %.4f, residual <= %.4f, "
-              "heading error <= %.3f deg\n",
-              worst_hard, worst_shape, worst_residual, worst_heading * 180 / kPi);
-  EXPECT_LT(worst_hard, 0.002);     // 2 mG, 0.4 % of the field
+  std::printf(
+      "compass over 6 seeds: hard iron error <= %.4f G, soft iron shape error <= %.4f, residual <= %.4f, "
+      "heading error <= %.3f deg\n",
+      worst_hard, worst_shape, worst_residual, worst_heading * 180 / kPi);
+  EXPECT_LT(worst_hard, 0.002);  // 2 mG, 0.4 % of the field
   EXPECT_LT(worst_shape, 0.005);
   EXPECT_LT(worst_residual, 0.02);
   EXPECT_LT(worst_heading * 180 / kPi, 1.0);

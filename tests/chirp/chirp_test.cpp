@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -46,9 +47,15 @@ TEST(Chirp, TrimHoldsAreZeroAndLastThreeSeconds) {
   for (int i = 0; i < 5000 && s.phase() != chirp::Phase::kDone; ++i) {
     chirp::Phase p = s.phase();
     float out = s.update(kDt);
-    if (p == chirp::Phase::kTrimBefore) { ++before; max_hold = std::max(max_hold, std::fabs(out)); }
+    if (p == chirp::Phase::kTrimBefore) {
+      ++before;
+      max_hold = std::max(max_hold, std::fabs(out));
+    }
     if (p == chirp::Phase::kSweep) ++sweep;
-    if (p == chirp::Phase::kTrimAfter) { ++after; max_hold = std::max(max_hold, std::fabs(out)); }
+    if (p == chirp::Phase::kTrimAfter) {
+      ++after;
+      max_hold = std::max(max_hold, std::fabs(out));
+    }
   }
   EXPECT_EQ(s.phase(), chirp::Phase::kDone);
   EXPECT_EQ(max_hold, 0.0f);
@@ -88,7 +95,8 @@ TEST(Chirp, AmplitudeIsBoundedAndTheSignalSweeps) {
   for (int n = 0; n < 4000; ++n) {
     float v = s.update(kDt);
     peak = std::max(peak, std::fabs(v));
-    if (n > 0 && (prev < 0) != (v < 0)) (n < 1000 ? crossings_first_10s : crossings_last_10s) += (n >= 3000 || n < 1000);
+    if (n > 0 && (prev < 0) != (v < 0))
+      (n < 1000 ? crossings_first_10s : crossings_last_10s) += (n >= 3000 || n < 1000);
     prev = v;
   }
   EXPECT_LE(peak, 0.08f + 1e-6f);
@@ -150,11 +158,13 @@ TEST(Doublet, PlusThenMinusThenZero) {
   EXPECT_EQ(out[200], 0.0f);
   EXPECT_FALSE(d.active());
   int plus = 0, minus = 0;
-  for (float v : out) { plus += v > 0; minus += v < 0; }
+  for (float v : out) {
+    plus += v > 0;
+    minus += v < 0;
+  }
   EXPECT_EQ(plus, 50);
   EXPECT_EQ(minus, 50);
 }
-
 
 }  // namespace
 
@@ -200,6 +210,5 @@ TEST(Doublet, AddsToTheChosenAxisAtTheChosenPoint) {
   EXPECT_EQ(d.update(kDt), 0.0f);
   EXPECT_FALSE(d.active());
 }
-
 
 }  // namespace

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # Every law against the contract of control_law.h (the list of laws is generated).
 quad_gtest(control_law_conformance_test SOURCES law_conformance_test.cpp LIBS control_all_laws)
 quad_gtest(cascade_pid_test SOURCES cascade_pid_test.cpp LIBS control law_cascade_pid airframe)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The paper's cascade: expected numbers are hand-computed from the paper's table and airframe.h
 // (one unit of U2 = 2 l dT/dm, of U4 = 2 (d/b) dT/dm, with l = 8.25 in, d/b = 0.04 m and
 // dT/dm = 2 * 1.3 kgf * sqrt(0.45 / 1.3) at hover), not read back from the law.
@@ -17,7 +18,7 @@ namespace {
 constexpr float kDt = 0.01f;
 const quad::AttitudeState kLevel = {0, 0, 0, 0, 0, 0, 0, 0};
 const double kSlopeN = 2.0 * 1.3 * 9.80665 * std::sqrt(0.45 / 1.3);
-const double kRollNmPerU = 2.0 * 8.25 * 0.0254 * kSlopeN;  // 6.2870
+const double kRollNmPerU = 2.0 * 8.25 * 0.0254 * kSlopeN;       // 6.2870
 const double kYawNmPerU = 2.0 * (5.85e-7 / 2.95e-5) * kSlopeN;  // 0.5950: d/b of the model's params
 
 TEST(CascadePid, GainsAreThePapersTable) {

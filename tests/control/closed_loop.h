@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // closed_loop.h - flies a control law through the real mixer on the rigid-body test plant.
 #pragma once
 
@@ -23,10 +24,10 @@ struct Response {
 };
 
 struct Options {
-  double kick_rad_s = 2.0;     // the impulse, as the body rate it adds (115 deg/s: a hard knock)
+  double kick_rad_s = 2.0;  // the impulse, as the body rate it adds (115 deg/s: a hard knock)
   double duration_s = 10.0;
-  double loop_dt_s = 0.01;     // the firmware's 100 Hz
-  int delay_loops = 0;         // computation/output latency, in loops
+  double loop_dt_s = 0.01;  // the firmware's 100 Hz
+  int delay_loops = 0;      // computation/output latency, in loops
 };
 
 // The signal that must return to trim: roll or pitch angle, or yaw rate (yaw is rate-commanded).

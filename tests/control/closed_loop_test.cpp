@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The done-when test of the control issue: the cascade, and every other registered law, flown on
 // a rigid-body roll/pitch/yaw plant through the real mixer, impulse by impulse, printing the
 // settling times it measured. The paper claims roll, pitch and yaw "return back to the trim
@@ -40,7 +41,8 @@ void print_row(const char* what, const AxisSet& a) {
     } else if (r.settle_2pct_s > r.t_s.back() - 2.0) {
       std::snprintf(buf, n, "%5.2f %5.2f   -    +-%5.3f", r.peak * deg, r.settle_5pct_s, r.residual * deg);
     } else {
-      std::snprintf(buf, n, "%5.2f %5.2f %5.2f  +-%5.3f", r.peak * deg, r.settle_5pct_s, r.settle_2pct_s, r.residual * deg);
+      std::snprintf(buf, n, "%5.2f %5.2f %5.2f  +-%5.3f", r.peak * deg, r.settle_5pct_s, r.settle_2pct_s,
+                    r.residual * deg);
     }
   };
   char r[64], p[64], y[64];
@@ -51,11 +53,13 @@ void print_row(const char* what, const AxisSet& a) {
 }
 
 void print_header() {
-  std::printf("\n  Impulse: +2 rad/s added to one body rate after 1 s at hover trim. Columns per axis: peak\n"
-              "  (deg, yaw: deg/s), 5 %% and 2 %% settling time (s, last excursion beyond that fraction of\n"
-              "  the peak; '-': the residual never drops below 2 %%), residual amplitude over the last 2 s\n"
-              "  (deg or deg/s; the mixer's 1 us pulse steps leave a limit cycle of about 0.1 deg).\n"
-              "  %-60s| %-30s| %-30s| %-30s\n", "", "roll angle", "pitch angle", "yaw rate");
+  std::printf(
+      "\n  Impulse: +2 rad/s added to one body rate after 1 s at hover trim. Columns per axis: peak\n"
+      "  (deg, yaw: deg/s), 5 %% and 2 %% settling time (s, last excursion beyond that fraction of\n"
+      "  the peak; '-': the residual never drops below 2 %%), residual amplitude over the last 2 s\n"
+      "  (deg or deg/s; the mixer's 1 us pulse steps leave a limit cycle of about 0.1 deg).\n"
+      "  %-60s| %-30s| %-30s| %-30s\n",
+      "", "roll angle", "pitch angle", "yaw rate");
 }
 
 constexpr double kDeg = M_PI / 180.0;
@@ -115,9 +119,8 @@ TEST(ClosedLoop, UnfilteredDerivativeOfPidV1IsUnstableOnTheTableInertia) {
 
 TEST(ClosedLoop, PaperDerivativeSignFlipIsUnstableOnTheTableInertia) {
   // Flipped, the derivative adds inertia with the wrong sign: (Ixx - Td) p' = ..., Ixx < Td.
-  control::CascadePid law = cascade_with([](control::CascadePid::Config& c) {
-    c.derivative_sign = pid::DerivativeSign::kPaperFlipped;
-  });
+  control::CascadePid law =
+      cascade_with([](control::CascadePid::Config& c) { c.derivative_sign = pid::DerivativeSign::kPaperFlipped; });
   AxisSet a = fly_all(law, plant::paper_table());
   print_row("cascade, paper's derivative sign flip, table inertias", a);
   EXPECT_TRUE(a.roll.diverged || !a.roll.settled);

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The contract of control_law.h, checked for EVERY law registered in libs/control/laws (the list
 // is generated): a new law folder is covered here without editing this file.
 #include <gtest/gtest.h>
@@ -50,7 +51,7 @@ TYPED_TEST(LawConformance, RateModeBrakesTheRateWhateverTheAngle) {
   sp.roll_rate_rad_s = 0.5f;
   sp.pitch_rate_rad_s = -0.5f;
   quad::AttitudeState s = kLevel;
-  s.roll_rad = 0.3f;    // an angle mode law would roll back hard
+  s.roll_rad = 0.3f;  // an angle mode law would roll back hard
   s.pitch_rad = -0.3f;
   s.roll_rate_rad_s = 0.5f;  // exactly the rates asked for: nothing to correct
   s.pitch_rate_rad_s = -0.5f;
@@ -77,9 +78,9 @@ TYPED_TEST(LawConformance, AngleModeOnYawHoldsTheHeading) {
     sp.yaw_rad = wanted_rad;
     return law.update(s, sp, kDt).yaw;
   };
-  EXPECT_GT(yaw_torque(0.0f, 0.2f), 0.0f);               // turn right toward the setpoint
-  EXPECT_NEAR(yaw_torque(0.2f, 0.2f), 0.0f, 1e-6f);     // on heading and still: no torque
-  EXPECT_GT(yaw_torque(3.0f, -3.0f), 0.0f);              // the short way round: +0.28 rad
+  EXPECT_GT(yaw_torque(0.0f, 0.2f), 0.0f);           // turn right toward the setpoint
+  EXPECT_NEAR(yaw_torque(0.2f, 0.2f), 0.0f, 1e-6f);  // on heading and still: no torque
+  EXPECT_GT(yaw_torque(3.0f, -3.0f), 0.0f);          // the short way round: +0.28 rad
   EXPECT_LT(yaw_torque(-3.0f, 3.0f), 0.0f);
 }
 

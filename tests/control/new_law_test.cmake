@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # cmake -DSRC=<tree> -DWORK=<scratch> [-DLAUNCHER=ccache] -P new_law_test.cmake
 #
 # The done-when of "a control law plugs into every tool": a law added as libs/control/README.md

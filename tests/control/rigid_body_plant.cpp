@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "rigid_body_plant.h"
 
 #include <cmath>
@@ -12,8 +13,13 @@ const bool kCwFromAbove[4] = {true, false, true, false};
 }  // namespace
 
 Params paper_table() {
-  return Params{airframe::kIxx_kg_m2, airframe::kIyy_kg_m2, airframe::kIzz_kg_m2, airframe::kArm_m,
-                airframe::kDragPerThrust_m, airframe::kMaxThrustPerMotor_N, 0.0};
+  return Params{airframe::kIxx_kg_m2,
+                airframe::kIyy_kg_m2,
+                airframe::kIzz_kg_m2,
+                airframe::kArm_m,
+                airframe::kDragPerThrust_m,
+                airframe::kMaxThrustPerMotor_N,
+                0.0};
 }
 
 Params paper_printed_b() {

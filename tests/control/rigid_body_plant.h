@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // rigid_body_plant.h - a host test helper: the attitude dynamics of a rigid quadcopter driven
 // by four ESC pulses, for closed-loop tests of the control laws through the real mixer.
 //
@@ -25,10 +26,10 @@ namespace plant {
 
 struct Params {
   double ixx_kg_m2, iyy_kg_m2, izz_kg_m2;
-  double arm_m;             // l, each motor's distance from the roll and pitch axes
-  double drag_per_thrust_m; // kappa = d/b
-  double max_thrust_N;      // per motor at m = 1
-  double motor_lag_s;       // first-order thrust lag time constant, 0 = none
+  double arm_m;              // l, each motor's distance from the roll and pitch axes
+  double drag_per_thrust_m;  // kappa = d/b
+  double max_thrust_N;       // per motor at m = 1
+  double motor_lag_s;        // first-order thrust lag time constant, 0 = none
 };
 
 // The paper's table (airframe.h).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // u = -K (x - x_ref), hand-computed with a K chosen for the test (not the shipped one).
 #include <gtest/gtest.h>
 

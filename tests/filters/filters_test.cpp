@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The filters against their analytic frequency responses: a sine goes through the filter, and
 // the steady-state gain is measured by correlating the output with sin and cos over whole
 // periods (a lock-in amplifier), then compared with the closed-form magnitude.

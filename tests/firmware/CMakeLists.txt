@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # Firmware build checks that need the AVR toolchain: they configure a nested AVR build of this
 # tree, as a user would, and run its real targets.
 add_test(NAME firmware.flash_target_runs_avrdude_as_documented

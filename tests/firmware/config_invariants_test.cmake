@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # cmake -DSRC=<tree> -DWORK=<scratch> -DCXX=<host compiler> -DBOARD_DEFS=<a|b|...> -P config_invariants_test.cmake
 #
 # The static_asserts next to the configuration (firmware/config.h) stop a build that breaks an

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // field.h - the field as the end-to-end tests see it: the whole firmware (app::setup and
 // app::run_iteration) on the host HAL with the four GY-80 chip models on the emulated TWI bus,
 // receiver frames as pin edges on PK0..PK5, NMEA bytes on USART2, simulated time.
@@ -52,7 +53,8 @@ class Field {
   enum class Eeprom { kCalibrated, kBlank, kKeep };
   Eeprom eeprom = Eeprom::kCalibrated;
   static calibration::Calibration bench_calibration() {
-    return calibration::ideal_board(config::stick_config(), config::kEscCalibrationMin_us, config::kEscCalibrationMax_us);
+    return calibration::ideal_board(config::stick_config(), config::kEscCalibrationMin_us,
+                                    config::kEscCalibrationMax_us);
   }
   // The record as the firmware would find it (status kBlank when there is none).
   storage::Status stored(calibration::Calibration& out) const { return storage::load(calibration::kRecord, &out); }
@@ -106,7 +108,7 @@ class Field {
     for (uint8_t ch : order) {
       hal::fake::clock_advance_us(rc[ch] - t);
       t = rc[ch];
-      levels &= (uint8_t)~(1u << ch);
+      levels &= (uint8_t) ~(1u << ch);
       hal::fake::pulse_capture_set_levels(levels);
     }
   }

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The whole firmware (app::setup and app::run_iteration, i.e. bring-up, the task table, the
 // flight wiring) on the host HAL: the four GY-80 chip models on the emulated TWI bus, receiver
 // frames as pin edges on PK0..PK5, NMEA bytes on USART2, simulated time. What a pilot would do
@@ -40,7 +41,7 @@ TEST(FirmwareApp, ArmsWhenTheKillSwitchIsReleasedWithTheThrottleDown) {
   f.boot_and_arm();
   ASSERT_EQ(f.state(), safety::State::kArmed) << f.console;
   EXPECT_TRUE(f.all_pulses(1100)) << f.pulse_us(0);  // idle, evenly: no torque on the ground
-  f.rc[0] = 1650;                                     // throttle up
+  f.rc[0] = 1650;                                    // throttle up
   f.run_s(0.5);
   for (uint8_t m = 0; m < 4; ++m) EXPECT_GT(f.pulse_us(m), 1300) << "motor " << m + 1;
 }

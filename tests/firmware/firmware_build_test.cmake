@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # cmake -DSRC=<tree> -DWORK=<scratch> -DCHECK=flash|budget -P firmware_build_test.cmake
 cmake_minimum_required(VERSION 3.25)
 set(_build ${WORK}/build)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Field calibration end to end on the host HAL: from the stick gesture or the console command,
 // through the procedure and the EEPROM record, to a changed estimate, sticks or ESC pins after
 // a power cycle. The GY-80 chip models carry the errors a real board has.

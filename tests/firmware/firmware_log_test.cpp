@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The research loop end to end on the host: the firmware (app::setup/run_iteration on the host
 // HAL) flies the 6-DOF model (tools/model) through the GY-80 chip models, runs the channel-5
 // chirp, and logs to the bus-level SD card model on a mkfs.vfat image. Then, as after a real
@@ -115,7 +116,7 @@ TEST(FirmwareLog, ChirpFlightLogIdentifiesTheRollResponse) {
   {
     ClosedLoop f(img.path);
     EXPECT_NE(f.console.find("log: LOG00000.BIN"), std::string::npos) << f.console;
-    f.run_s(5.0);  // gyro calibration and the boot grace
+    f.run_s(5.0);     // gyro calibration and the boot grace
     f.rc[5] = kHigh;  // arm
     f.run_s(0.3);
     ASSERT_EQ(flight::status().state, safety::State::kArmed) << f.console;
@@ -190,13 +191,13 @@ TEST(FirmwareLog, ChirpFlightLogIdentifiesTheRollResponse) {
   ASSERT_EQ(rc, 0) << out;
   std::ifstream jf(json);
   nlohmann::json j = nlohmann::json::parse(jf);
-  std::cout << "roll closed loop from the SD log: num " << j["num"] << " den " << j["den"] << " delay "
-            << j["delay_s"] << " s, J " << j["cost_J"] << ", coherence " << j["coherence_mean"] << "\n";
+  std::cout << "roll closed loop from the SD log: num " << j["num"] << " den " << j["den"] << " delay " << j["delay_s"]
+            << " s, J " << j["cost_J"] << ", coherence " << j["coherence_mean"] << "\n";
   EXPECT_GT(j["coherence_mean"].get<double>(), 0.8);
   EXPECT_LT(j["cost_J"].get<double>(), 100.0);
   // Angle tracking: the measured closed loop follows the setpoint at the low end of the sweep
   // (gain near 0 dB, little phase lag at 1 rad/s) and rolls off above the inner loop's band.
-  const auto& w = j["frequencies_rad_s"], &mag = j["magnitude_db"], &ph = j["phase_deg"];
+  const auto &w = j["frequencies_rad_s"], &mag = j["magnitude_db"], &ph = j["phase_deg"];
   ASSERT_GT(w.size(), 10u);
   size_t low = 0, high = 0;
   for (size_t i = 0; i < w.size(); ++i) {
@@ -205,7 +206,9 @@ TEST(FirmwareLog, ChirpFlightLogIdentifiesTheRollResponse) {
   }
   std::cout << "at " << w[low] << " rad/s: " << mag[low] << " dB, " << ph[low] << " deg; at " << w[high]
             << " rad/s: " << mag[high] << " dB, " << ph[high] << " deg\n";
-  EXPECT_NEAR(mag[low].get<double>(), -1.0, 3.5);  // measured -2.7 dB: the estimator pulls the angle towards the accelerometer's "level" (docs/sysid.md)
+  EXPECT_NEAR(
+      mag[low].get<double>(), -1.0,
+      3.5);  // measured -2.7 dB: the estimator pulls the angle towards the accelerometer's "level" (docs/sysid.md)
   EXPECT_GT(ph[low].get<double>(), -30.0);
   EXPECT_LT(ph[high].get<double>(), ph[low].get<double>() - 20.0);
 }

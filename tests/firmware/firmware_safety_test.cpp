@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Flight safety end to end (issue 10): the firmware's own bring-up and loop on the host HAL with
 // the GY-80 chip models, the pilot's inputs as receiver pulses, the failures as a user would meet
 // them on the field (a wire off, a receiver's own failsafe, a chip gone, a tumble, a flat pack,
@@ -246,7 +247,8 @@ TEST(FirmwareSafety, AWatchdogResetInFlightComesBackArmedWithinHalfASecond) {
   f.warm_restart(0);
   // From the reset (the clock restarts at 0) to all four motors back above idle.
   int steps = 0;
-  while (steps < 100 && !(f.pulse_us(0) > 1300 && f.pulse_us(1) > 1300 && f.pulse_us(2) > 1300 && f.pulse_us(3) > 1300)) {
+  while (steps < 100 &&
+         !(f.pulse_us(0) > 1300 && f.pulse_us(1) > 1300 && f.pulse_us(2) > 1300 && f.pulse_us(3) > 1300)) {
     f.step();
     ++steps;
   }

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The firmware's MAVLink link on USART1, end to end on the host HAL: the streams' rates, every
 // byte inside a frame with a good CRC (checked with the tests' independent CRC), the armed flag,
 // no torn frame when the ring fills, and the fall back to MAVLink 1 for a v1-only ground station.
@@ -78,7 +79,8 @@ std::vector<Text> statustexts_sent() {
   EXPECT_TRUE(good);
   std::vector<Text> out;
   for (const Seen& s : frames) {
-    if (s.id == telemetry::msg::kStatustext) out.push_back({s.payload[0], std::string(s.payload.begin() + 1, s.payload.end())});
+    if (s.id == telemetry::msg::kStatustext)
+      out.push_back({s.payload[0], std::string(s.payload.begin() + 1, s.payload.end())});
   }
   return out;
 }

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // receiver_frame.h - one receiver frame as the pins see it, for the firmware tests: every
 // channel rises at once and falls after its own pulse width, as edges on PK0..PK5 (simulated
 // time moves by the longest pulse).
@@ -19,7 +20,7 @@ inline void receiver_frame(const uint16_t pulse_us[6]) {
   for (uint8_t ch : order) {
     hal::fake::clock_advance_us(pulse_us[ch] - t);
     t = pulse_us[ch];
-    levels &= (uint8_t)~(1u << ch);
+    levels &= (uint8_t) ~(1u << ch);
     hal::fake::pulse_capture_set_levels(levels);
   }
 }

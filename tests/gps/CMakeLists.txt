@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 quad_gtest(gps_test SOURCES nmea_test.cpp nmea_receivers_test.cpp geodesy_test.cpp LIBS gps)
 
 # gpsd's decoding of real captures: the data is copied into the repository (testdata/README.md).

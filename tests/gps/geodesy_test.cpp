@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Geodesy: hand-checkable cases, published worked examples, and the float-versus-double error
 // study the AVR needs (its double is a 32-bit float; the host's float arithmetic is the same
 // IEEE single precision, so float results here stand for the AVR's up to a few ulp of libm).
@@ -19,7 +20,7 @@ constexpr double kPiD = 3.14159265358979323846;
 Location loc(double lat_deg, double lon_deg) {
   return {(int32_t)std::llround(lat_deg * 1e7), (int32_t)std::llround(lon_deg * 1e7)};
 }
-Location dm(int lat_d, double lat_m, int lon_d, double lon_m) {   // degrees and minutes, signed
+Location dm(int lat_d, double lat_m, int lon_d, double lon_m) {  // degrees and minutes, signed
   double lat = std::abs(lat_d) + lat_m / 60.0, lon = std::abs(lon_d) + lon_m / 60.0;
   return loc(lat_d < 0 ? -lat : lat, lon_d < 0 ? -lon : lon);
 }
@@ -29,7 +30,8 @@ Location dm(int lat_d, double lat_m, int lon_d, double lon_m) {   // degrees and
 double ref_central_angle(const Location& a, const Location& b) {
   const double k = kPiD / 180.0 * 1e-7;
   double p1 = a.lat_e7 * k, p2 = b.lat_e7 * k, dl = (double)((int64_t)b.lon_e7 - a.lon_e7) * k;
-  double y = std::hypot(std::cos(p2) * std::sin(dl), std::cos(p1) * std::sin(p2) - std::sin(p1) * std::cos(p2) * std::cos(dl));
+  double y =
+      std::hypot(std::cos(p2) * std::sin(dl), std::cos(p1) * std::sin(p2) - std::sin(p1) * std::cos(p2) * std::cos(dl));
   double x = std::sin(p1) * std::sin(p2) + std::cos(p1) * std::cos(p2) * std::cos(dl);
   return std::atan2(y, x);
 }
@@ -37,7 +39,9 @@ double ref_distance_m(const Location& a, const Location& b) { return kR * ref_ce
 double ref_course_deg(const Location& a, const Location& b) {
   const double k = kPiD / 180.0 * 1e-7;
   double p1 = a.lat_e7 * k, p2 = b.lat_e7 * k, dl = (double)((int64_t)b.lon_e7 - a.lon_e7) * k;
-  double c = std::atan2(std::sin(dl) * std::cos(p2), std::cos(p1) * std::sin(p2) - std::sin(p1) * std::cos(p2) * std::cos(dl)) * 180.0 / kPiD;
+  double c = std::atan2(std::sin(dl) * std::cos(p2),
+                        std::cos(p1) * std::sin(p2) - std::sin(p1) * std::cos(p2) * std::cos(dl)) *
+             180.0 / kPiD;
   return c < 0 ? c + 360.0 : c;
 }
 double angle_diff_deg(double a, double b) {
@@ -59,14 +63,15 @@ float naive_distance_m(float lat1, float lon1, float lat2, float lon2) {
 float naive_course_deg(float lat1, float lon1, float lat2, float lon2) {
   const float k = 3.14159265f / 180.0f;
   float dl = (lon2 - lon1) * k;
-  float a = atan2f(sinf(dl) * cosf(lat2 * k), cosf(lat1 * k) * sinf(lat2 * k) - sinf(lat1 * k) * cosf(lat2 * k) * cosf(dl));
+  float a =
+      atan2f(sinf(dl) * cosf(lat2 * k), cosf(lat1 * k) * sinf(lat2 * k) - sinf(lat1 * k) * cosf(lat2 * k) * cosf(dl));
   float deg = a / k;
   return deg < 0.0f ? deg + 360.0f : deg;
 }
-float deg_f(int32_t e7) { return (float)((double)e7 * 1e-7); }   // a fix as a float of degrees
+float deg_f(int32_t e7) { return (float)((double)e7 * 1e-7); }  // a fix as a float of degrees
 
 TEST(Geodesy, OneDegreeAlongAMeridianAndTheEquator) {
-  const double one_degree_m = kR * kPiD / 180.0;   // 111,195.08 m
+  const double one_degree_m = kR * kPiD / 180.0;  // 111,195.08 m
   EXPECT_NEAR(gps::distance_between_m(loc(0, 0), loc(1, 0)), one_degree_m, 0.5);
   EXPECT_NEAR(gps::distance_between_m(loc(0, 0), loc(0, 1)), one_degree_m, 0.5);
   EXPECT_NEAR(gps::distance_between_m(loc(45, 10), loc(46, 10)), one_degree_m, 0.5);
@@ -97,8 +102,8 @@ TEST(Geodesy, AcrossTheAntimeridian) {
   EXPECT_NEAR(gps::course_to_deg(b, a), 270.0, 1e-3);
   EXPECT_EQ(gps::wrap_lon_diff_e7(1799000000, -1799000000), 2000000);
   EXPECT_EQ(gps::wrap_lon_diff_e7(-1799000000, 1799000000), -2000000);
-  EXPECT_EQ(gps::wrap_lon_diff_e7(-1800000000, 1800000000), 0);   // the same meridian
-  EXPECT_EQ(gps::wrap_lon_diff_e7(0, 1800000000), -1800000000);   // [-180, 180)
+  EXPECT_EQ(gps::wrap_lon_diff_e7(-1800000000, 1800000000), 0);  // the same meridian
+  EXPECT_EQ(gps::wrap_lon_diff_e7(0, 1800000000), -1800000000);  // [-180, 180)
   EXPECT_EQ(gps::wrap_lon_diff_e7(0, 1234), 1234);
 }
 
@@ -109,7 +114,7 @@ TEST(Geodesy, KnownCityPairs) {
   const Location lax = dm(33, 57, -118, 24), jfk = dm(40, 38, -73, 47);
   EXPECT_NEAR(gps::distance_between_m(lax, jfk) / kR, 0.623585, 2e-6);
   EXPECT_NEAR(gps::course_to_deg(lax, jfk), 1.150035 * 180.0 / kPiD, 2e-3);
-  EXPECT_NEAR(gps::distance_between_m(lax, jfk) / kR * 180.0 * 60.0 / kPiD, 2144.0, 0.5);   // arc minutes
+  EXPECT_NEAR(gps::distance_between_m(lax, jfk) / kR * 180.0 * 60.0 / kPiD, 2144.0, 0.5);  // arc minutes
   // A commonly quoted haversine example: London (51.5, 0) to Arlington (38.8, -77.1) is
   // 5918.185064 km on a 6371 km sphere; on TinyGPS++'s 6371.009 km sphere it scales.
   const double london_arlington_m = 5918185.064 * 6371009.0 / 6371000.0;
@@ -117,7 +122,10 @@ TEST(Geodesy, KnownCityPairs) {
 }
 
 TEST(Geodesy, FloatErrorAgainstDoublePrinted) {
-  struct Case { const char* what; Location a, b; };
+  struct Case {
+    const char* what;
+    Location a, b;
+  };
   const Case cases[] = {
       {"LAX-JFK 3973 km", dm(33, 57, -118, 24), dm(40, 38, -73, 47)},
       {"London-Arlington 5918 km", loc(51.5, 0), loc(38.8, -77.1)},
@@ -129,8 +137,8 @@ TEST(Geodesy, FloatErrorAgainstDoublePrinted) {
       {"100 m north at lon 120", loc(33.81, 120.35), loc(33.81 + 100.0 / 111195.0, 120.35)},
       {"100 m across 180", loc(5.0, 179.9995), loc(5.0, -179.9996)},
   };
-  printf("%-26s %13s %13s %11s %11s %9s %9s\n", "case", "double m", "lib err m", "naive err m",
-         "lib crs err", "naive crs", "");
+  printf("%-26s %13s %13s %11s %11s %9s %9s\n", "case", "double m", "lib err m", "naive err m", "lib crs err",
+         "naive crs", "");
   for (const Case& c : cases) {
     const double ref = ref_distance_m(c.a, c.b);
     const double lib = gps::distance_between_m(c.a, c.b);
@@ -153,7 +161,8 @@ TEST(Geodesy, FloatErrorAgainstDoublePrinted) {
   // The reason for integers: float degrees near longitude 100 are 7.6e-6 degree apart, so the
   // naive form cannot even represent a 10 m step at 60 N exactly, and its products cancel.
   const Case& ten = cases[5];
-  const double naive = naive_distance_m(deg_f(ten.a.lat_e7), deg_f(ten.a.lon_e7), deg_f(ten.b.lat_e7), deg_f(ten.b.lon_e7));
+  const double naive =
+      naive_distance_m(deg_f(ten.a.lat_e7), deg_f(ten.a.lon_e7), deg_f(ten.b.lat_e7), deg_f(ten.b.lon_e7));
   EXPECT_GT(std::abs(naive - ref_distance_m(ten.a, ten.b)), 0.1);
 }
 
@@ -174,16 +183,19 @@ TEST(LocalFrame, AgreesWithTheGreatCircleNearTheOrigin) {
         const double bearing = k * 22.5 * kPiD / 180.0;
         // A point at distance d on that bearing, by the double direct formula on the sphere.
         const double d_ang = d / kR, p1 = lat0 * kPiD / 180.0;
-        const double p2 = std::asin(std::sin(p1) * std::cos(d_ang) + std::cos(p1) * std::sin(d_ang) * std::cos(bearing));
-        const double l2 = 153.05 * kPiD / 180.0 +
-                          std::atan2(std::sin(bearing) * std::sin(d_ang) * std::cos(p1), std::cos(d_ang) - std::sin(p1) * std::sin(p2));
+        const double p2 =
+            std::asin(std::sin(p1) * std::cos(d_ang) + std::cos(p1) * std::sin(d_ang) * std::cos(bearing));
+        const double l2 = 153.05 * kPiD / 180.0 + std::atan2(std::sin(bearing) * std::sin(d_ang) * std::cos(p1),
+                                                             std::cos(d_ang) - std::sin(p1) * std::sin(p2));
         const Location p = loc(p2 * 180.0 / kPiD, l2 * 180.0 / kPiD);
         float n = 0, e = 0;
         f.to_ne_m(p, n, e);
         worst_dist = std::max(worst_dist, std::abs(std::hypot((double)n, (double)e) - ref_distance_m(o, p)));
-        worst_course = std::max(worst_course, angle_diff_deg(std::atan2((double)e, (double)n) * 180.0 / kPiD, ref_course_deg(o, p)));
+        worst_course = std::max(worst_course,
+                                angle_diff_deg(std::atan2((double)e, (double)n) * 180.0 / kPiD, ref_course_deg(o, p)));
         const Location back = f.from_ne_m(n, e);
-        worst_roundtrip = std::max(worst_roundtrip, (int)std::max(std::abs(back.lat_e7 - p.lat_e7), std::abs(back.lon_e7 - p.lon_e7)));
+        worst_roundtrip = std::max(worst_roundtrip,
+                                   (int)std::max(std::abs(back.lat_e7 - p.lat_e7), std::abs(back.lon_e7 - p.lon_e7)));
       }
       printf("%-8.1f %-10.0f %12.5f %11.5fd %9d e-7\n", lat0, d, worst_dist, worst_course, worst_roundtrip);
       EXPECT_LT(worst_dist, d <= 1000.0 ? 0.01 : 0.5) << lat0 << " " << d;
@@ -205,7 +217,7 @@ TEST(LocalFrame, HandlesTheAntimeridianAndReportsOrigin) {
   EXPECT_NEAR(n, 0.0, 1e-6);
   const Location back = f.from_ne_m(0.0f, e);
   EXPECT_NEAR(back.lon_e7, -1799995000, 2);
-  const Location far_off = f.from_ne_m(NAN, 1e30f);   // garbage in: the origin, not UB
+  const Location far_off = f.from_ne_m(NAN, 1e30f);  // garbage in: the origin, not UB
   EXPECT_EQ(far_off.lat_e7, f.origin().lat_e7);
 }
 

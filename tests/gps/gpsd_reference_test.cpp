@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The parser against gpsd on real receiver captures (tests/gps/testdata, see its README).
 //
 // Each .log.chk lists the input sentences with gpsd's JSON reports after each. The sentences are
@@ -27,14 +28,14 @@ using nmea_test::feed;
 
 std::string path_of(const std::string& name) { return std::string(QUAD_GPS_TESTDATA) + "/" + name; }
 
-std::string type_of(const std::string& line) {   // "$GPRMC,..." -> "RMC"
+std::string type_of(const std::string& line) {  // "$GPRMC,..." -> "RMC"
   return line.size() >= 6 ? line.substr(3, 3) : std::string();
 }
 
 std::string iso_time(const gps::NmeaParser& p) {
   char buf[40];
-  snprintf(buf, sizeof(buf), "%04u-%02u-%02uT%02u:%02u:%02u.%03uZ", p.date().year, p.date().month,
-           p.date().day, p.time().hour, p.time().minute, p.time().second, p.time().millisecond);
+  snprintf(buf, sizeof(buf), "%04u-%02u-%02uT%02u:%02u:%02u.%03uZ", p.date().year, p.date().month, p.date().day,
+           p.time().hour, p.time().minute, p.time().second, p.time().millisecond);
   return buf;
 }
 
@@ -55,7 +56,7 @@ Tally compare_with_gpsd(const std::string& name) {
   EXPECT_TRUE(chk.good() && chk.rdbuf()->in_avail() > 0) << "cannot read " << name << ".chk";
   gps::NmeaParser p;
   std::string line, last;
-  bool altitude_from_gga = false;   // Garmin's PGRMZ (feet) also feeds gpsd's altMSL
+  bool altitude_from_gga = false;  // Garmin's PGRMZ (feet) also feeds gpsd's altMSL
   int line_no = 0;
   while (std::getline(chk, line)) {
     ++line_no;
@@ -80,7 +81,7 @@ Tally compare_with_gpsd(const std::string& name) {
         ++n.positions;
       } else if (type == "RMC") {
         // (gpsd's mode after a GGA lags: it comes from the GSA, so only RMC is compared here.)
-        EXPECT_FALSE(p.has_fix()) << where;   // gpsd saw no fix in this sentence either
+        EXPECT_FALSE(p.has_fix()) << where;  // gpsd saw no fix in this sentence either
         ++n.no_fix;
       }
       // After other sentences gpsd reports a speed of its own, from successive positions.
@@ -143,7 +144,9 @@ LogCount count_log(const std::string& text) {
     // A real satellite fix: GGA quality 1..5 with satellites, RMC/GLL status A with a measured
     // mode letter or none (NMEA 2.2).
     const std::string type = type_of(line);
-    auto measured_mode = [](const std::string& m) { return m.empty() || std::string("ADPRF").find(m) != std::string::npos; };
+    auto measured_mode = [](const std::string& m) {
+      return m.empty() || std::string("ADPRF").find(m) != std::string::npos;
+    };
     if (type == "GGA" && f.size() > 7 && f[6].size() == 1 && f[6] >= "1" && f[6] <= "5" && !f[7].empty() &&
         std::stoi(f[7]) > 0) {
       ++c.with_fix;
@@ -171,24 +174,23 @@ TEST_P(GpsdReference, RawLogParsesWithoutErrors) {
   EXPECT_EQ(c.overlong, 0u);
   EXPECT_EQ(c.torn, 0u);
   EXPECT_EQ(c.with_fix, expect.with_fix);
-  printf("%-22s %4u chars/100 %3u sentences %3u with fix\n", name.c_str(), c.chars / 100,
-         c.passed_checksum, c.with_fix);
+  printf("%-22s %4u chars/100 %3u sentences %3u with fix\n", name.c_str(), c.chars / 100, c.passed_checksum,
+         c.with_fix);
 }
 
 TEST_P(GpsdReference, ValuesMatchGpsd) {
   const std::string name = GetParam();
   Tally n = compare_with_gpsd(name);
   EXPECT_GT(n.positions, 0) << "no gpsd position to compare in " << name;
-  printf("%-22s compared: %d positions, %d no-fix, %d speeds, %d tracks, %d altitudes, %d HDOP, "
-         "%d satellite counts, %d times\n",
-         name.c_str(), n.positions, n.no_fix, n.speeds, n.tracks, n.altitudes, n.hdops, n.satellites,
-         n.times);
+  printf(
+      "%-22s compared: %d positions, %d no-fix, %d speeds, %d tracks, %d altitudes, %d HDOP, "
+      "%d satellite counts, %d times\n",
+      name.c_str(), n.positions, n.no_fix, n.speeds, n.tracks, n.altitudes, n.hdops, n.satellites, n.times);
 }
 
 INSTANTIATE_TEST_SUITE_P(Captures, GpsdReference,
-                         ::testing::Values("gpslim236.log", "bu353s4.log", "GPSmap-76S.log",
-                                           "bu353-glonass.log", "tn204.log", "haicom-305N.log",
-                                           "nmea-fuzzy-cases.log"),
+                         ::testing::Values("gpslim236.log", "bu353s4.log", "GPSmap-76S.log", "bu353-glonass.log",
+                                           "tn204.log", "haicom-305N.log", "nmea-fuzzy-cases.log"),
                          [](const ::testing::TestParamInfo<const char*>& param_info) {
                            std::string s;
                            for (const char* c = param_info.param; *c && *c != '.'; ++c) s += isalnum(*c) ? *c : '_';

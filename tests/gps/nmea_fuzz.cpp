@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // libFuzzer target for gps::NmeaParser (run by ctest as fuzz.nmea_fuzz, seeds in fuzz_corpus/).
 //
 // Besides the sanitizers (no crash, overflow, UB, hang), it checks the parser against an
@@ -25,7 +26,7 @@ struct Model {
   char line[256];
   size_t length = 0;
   bool active = false;
-  bool dropped = false;   // too long, or a byte outside printable ASCII
+  bool dropped = false;  // too long, or a byte outside printable ASCII
 
   int hex(char c) const {
     if (c >= '0' && c <= '9') return c - '0';
@@ -107,10 +108,10 @@ bool same(const Snapshot& a, const Snapshot& b) {
   return a.location.lat_e7 == b.location.lat_e7 && a.location.lon_e7 == b.location.lon_e7 &&
          a.altitude_mm == b.altitude_mm && a.speed == b.speed && a.course == b.course && a.hdop == b.hdop &&
          a.sats == b.sats && a.quality == b.quality && a.mode == b.mode && a.time.hour == b.time.hour &&
-         a.time.minute == b.time.minute && a.time.second == b.time.second &&
-         a.time.millisecond == b.time.millisecond && a.date.year == b.date.year &&
-         a.date.month == b.date.month && a.date.day == b.date.day && a.valid_mask == b.valid_mask &&
-         a.has_fix == b.has_fix && a.variation == b.variation && strcmp(a.modes, b.modes) == 0;
+         a.time.minute == b.time.minute && a.time.second == b.time.second && a.time.millisecond == b.time.millisecond &&
+         a.date.year == b.date.year && a.date.month == b.date.month && a.date.day == b.date.day &&
+         a.valid_mask == b.valid_mask && a.has_fix == b.has_fix && a.variation == b.variation &&
+         strcmp(a.modes, b.modes) == 0;
 }
 
 void check_ranges(const gps::NmeaParser& p) {

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // gps::NmeaParser on the sentences real receivers send, as their manuals, the standard's
 // examples or real captures show them (issue 16). Each sentence carries its source; where the
 // source's own checksum does not match its text, the test says so and feeds the text with a
@@ -45,7 +46,7 @@ TEST(NmeaReceivers, SirfRmcWithoutVariationDirection) {
   EXPECT_EQ(p.date().day, 12);
   EXPECT_EQ(p.time().millisecond, 487);
   EXPECT_TRUE(p.has_fix());
-  EXPECT_FALSE(p.valid(gps::kFixQuality));   // no mode letter: 'A' is all it says
+  EXPECT_FALSE(p.valid(gps::kFixQuality));  // no mode letter: 'A' is all it says
   EXPECT_FALSE(p.valid(gps::kVariation));
   EXPECT_EQ(p.counters().malformed, 0u);
 }
@@ -60,7 +61,7 @@ TEST(NmeaReceivers, SirfRmcModeLetterWhereTheDirectionWouldBe) {
   const std::string body = "GPRMC,092204.999,A,4250.5589,S,14718.5084,E,0.00,89.68,211200,,A";
   ASSERT_NE(nmea_test::xor_of(body), 0x25);
   NmeaParser p;
-  EXPECT_EQ(feed(p, sentence(body)), 1);   // rejected as malformed before issue 16
+  EXPECT_EQ(feed(p, sentence(body)), 1);  // rejected as malformed before issue 16
   EXPECT_EQ(p.counters().malformed, 0u);
   EXPECT_EQ(p.location().lat_e7, e7(42, 50.5589, true));
   EXPECT_EQ(p.location().lon_e7, e7(147, 18.5084, false));
@@ -68,7 +69,7 @@ TEST(NmeaReceivers, SirfRmcModeLetterWhereTheDirectionWouldBe) {
   EXPECT_EQ(p.date().year, 2000);
   EXPECT_EQ(p.date().month, 12);
   EXPECT_EQ(p.date().day, 21);
-  EXPECT_TRUE(p.valid(gps::kFixQuality));   // the 'A' is read as the mode, not as "East"
+  EXPECT_TRUE(p.valid(gps::kFixQuality));  // the 'A' is read as the mode, not as "East"
   EXPECT_EQ(p.fix_quality(), gps::kQualityGps);
   EXPECT_TRUE(p.has_fix());
   EXPECT_FALSE(p.valid(gps::kVariation));
@@ -90,7 +91,7 @@ TEST(NmeaReceivers, Nmea23RmcWithVariationAndMode) {
   EXPECT_EQ(feed(p, line("$GPRMC,064951.000,A,2307.1256,N,12016.4438,E,0.03,165.48,260406,3.05,W,A*2C")), 1);
   EXPECT_EQ(p.location().lat_e7, e7(23, 7.1256, false));
   EXPECT_TRUE(p.valid(gps::kVariation));
-  EXPECT_EQ(p.variation_cdeg(), -305);   // west is negative
+  EXPECT_EQ(p.variation_cdeg(), -305);  // west is negative
   EXPECT_EQ(p.fix_quality(), gps::kQualityGps);
   EXPECT_TRUE(p.has_fix());
 }
@@ -122,7 +123,7 @@ TEST(NmeaReceivers, Nmea22RmcVariationDirection) {
   EXPECT_FALSE(p.valid(gps::kFixQuality));
   EXPECT_EQ(feed(p, sentence("GPRMC,123519,A,4807.038,N,01131.000,E,022.4,084.4,230394,003.1,E")), 1);
   EXPECT_EQ(p.variation_cdeg(), 310);
-  EXPECT_FALSE(p.valid(gps::kFixQuality));   // "E" here is East, not "estimated"
+  EXPECT_FALSE(p.valid(gps::kFixQuality));  // "E" here is East, not "estimated"
   EXPECT_TRUE(p.has_fix());
 }
 
@@ -134,7 +135,7 @@ TEST(NmeaReceivers, Nmea41RmcNavigationalStatus) {
   NmeaParser p;
   EXPECT_EQ(feed(p, line("$GNRMC,130420.80,A,1255.41032,N,07738.83880,E,0.279,,040923,,,A,V*1F")), 1);
   EXPECT_EQ(p.location().lon_e7, e7(77, 38.83880, false));
-  EXPECT_FALSE(p.valid(gps::kCourse));   // empty course: no value, not an error
+  EXPECT_FALSE(p.valid(gps::kCourse));  // empty course: no value, not an error
   EXPECT_TRUE(p.has_fix());
   EXPECT_EQ(feed(p, line("$GNRMC,,V,,,,,,,,,,N,V*37")), 1);
   EXPECT_FALSE(p.has_fix());
@@ -152,9 +153,9 @@ TEST(NmeaReceivers, OutOfRangeVariationIsUnknownAndTheRestIsKept) {
   EXPECT_EQ(feed(p, line("$GPRMC,123519,A,4807.038,N,01131.000,E,022.4,084.4,230394,003.1,W*6A"), 0), 1);
   ASSERT_TRUE(p.valid(gps::kVariation));
   EXPECT_EQ(feed(p, line("$GPRMC,230540.00,A,5312.1329616,N,15942.6950884,E,4.9,217.1,290421,999.9,E,D*3C"), 100), 1);
-  EXPECT_EQ(p.counters().malformed, 0u);   // malformed before issue 16
-  EXPECT_EQ(p.age_ms(gps::kVariation, 100), 100u);   // not refreshed by the unknown one ...
-  EXPECT_EQ(p.variation_cdeg(), -310);               // ... so the last known one stays
+  EXPECT_EQ(p.counters().malformed, 0u);            // malformed before issue 16
+  EXPECT_EQ(p.age_ms(gps::kVariation, 100), 100u);  // not refreshed by the unknown one ...
+  EXPECT_EQ(p.variation_cdeg(), -310);              // ... so the last known one stays
   EXPECT_EQ(p.age_ms(gps::kLocation, 100), 0u);
   EXPECT_EQ(p.location().lat_e7, e7(53, 12.1329616, false));
   EXPECT_EQ(p.location().lon_e7, e7(159, 42.6950884, false));
@@ -199,7 +200,7 @@ TEST(NmeaReceivers, SimulatorQualityIsReportedButIsNoFix) {
   NmeaParser p;
   EXPECT_EQ(feed(p, line("$GPGGA,125106,3854.5087,N,07726.4523,W,8,10,2.0,268.8,M,-33.9,M,,*7F")), 1);
   EXPECT_EQ(p.fix_quality(), gps::kQualitySimulation);
-  EXPECT_TRUE(p.valid(gps::kLocation));   // gpsd reports this position too
+  EXPECT_TRUE(p.valid(gps::kLocation));  // gpsd reports this position too
   EXPECT_FALSE(p.has_fix());
   EXPECT_FALSE(gps::is_measured_fix(p));
   EXPECT_EQ(p.counters().with_fix, 0u);
@@ -235,7 +236,7 @@ TEST(NmeaReceivers, EstimatedAndManualQualitiesAreNoFix) {
 TEST(NmeaReceivers, QualityOneWithNoSatellitesIsNoFix) {
   NmeaParser p;
   EXPECT_EQ(feed(p, line("$GPGGA,095304.802,2712.6520,S,15303.1397,E,1,00,17.0,3.0,M,42.2,M,,*7E")), 1);
-  EXPECT_EQ(p.fix_quality(), gps::kQualityGps);   // reported as sent
+  EXPECT_EQ(p.fix_quality(), gps::kQualityGps);  // reported as sent
   EXPECT_EQ(p.satellites(), 0);
   EXPECT_FALSE(p.has_fix());
   EXPECT_FALSE(gps::is_measured_fix(p));
@@ -248,16 +249,16 @@ TEST(NmeaReceivers, QualityOneWithNoSatellitesIsNoFix) {
 TEST(NmeaReceivers, MissionFixCheck) {
   const gps::FixRequirement need = {6, 200, 2000};
   NmeaParser p;
-  EXPECT_EQ(gps::mission_fix_refusals(p, need, 0),
-            gps::kRefuseNoFix | gps::kRefuseStale | gps::kRefuseNot3d | gps::kRefuseFewSatellites | gps::kRefuseHighHdop);
+  EXPECT_EQ(gps::mission_fix_refusals(p, need, 0), gps::kRefuseNoFix | gps::kRefuseStale | gps::kRefuseNot3d |
+                                                       gps::kRefuseFewSatellites | gps::kRefuseHighHdop);
   feed(p, line("$GPGGA,060000.00,1353.25162451,N,05445.30213512,W,2,06,1.2,2.9,M,-40.8,M,5.0,0138*76"), 1000);
-  EXPECT_EQ(gps::mission_fix_refusals(p, need, 1000), 0);   // no GSA yet: the altitude makes it 3D
+  EXPECT_EQ(gps::mission_fix_refusals(p, need, 1000), 0);  // no GSA yet: the altitude makes it 3D
   feed(p, line("$GPGSA,M,3,05,06,09,13,17,19,,,,,,,2.5,1.2,2.3*3D"), 1100);
   EXPECT_EQ(gps::mission_fix_refusals(p, need, 1500), 0);
   // 2 s after the GGA its position and count are stale; the GSA, 0.1 s younger, is not yet.
   EXPECT_EQ(gps::mission_fix_refusals(p, need, 3000), gps::kRefuseStale | gps::kRefuseFewSatellites);
-  EXPECT_EQ(gps::mission_fix_refusals(p, need, 3100), gps::kRefuseStale | gps::kRefuseNot3d |
-                                                          gps::kRefuseFewSatellites | gps::kRefuseHighHdop);
+  EXPECT_EQ(gps::mission_fix_refusals(p, need, 3100),
+            gps::kRefuseStale | gps::kRefuseNot3d | gps::kRefuseFewSatellites | gps::kRefuseHighHdop);
   const gps::FixRequirement seven = {7, 200, 2000};
   EXPECT_EQ(gps::mission_fix_refusals(p, seven, 1500), gps::kRefuseFewSatellites);
   const gps::FixRequirement hdop_1 = {6, 100, 2000};
@@ -296,12 +297,12 @@ TEST(NmeaReceivers, Gll) {
   EXPECT_TRUE(p.has_fix());
   EXPECT_EQ(feed(p, line("$GPGLL,,,,,,V,N*64")), 1);
   EXPECT_FALSE(p.has_fix());
-  EXPECT_EQ(p.location().lat_e7, e7(33, 48.605, false));   // kept, but no fix
+  EXPECT_EQ(p.location().lat_e7, e7(33, 48.605, false));  // kept, but no fix
   EXPECT_EQ(p.counters().malformed, 0u);
   EXPECT_EQ(p.counters().with_fix, 3u);
   // Status V with a position: the position is not taken.
   NmeaParser q;
-  EXPECT_EQ(feed(q, line("$GPGLL,3854.5087,N,07726.4523,W,125106,V,S*55")), 1);   // GPSmap-76S.log
+  EXPECT_EQ(feed(q, line("$GPGLL,3854.5087,N,07726.4523,W,125106,V,S*55")), 1);  // GPSmap-76S.log
   EXPECT_FALSE(q.valid(gps::kLocation));
 }
 
@@ -311,8 +312,11 @@ TEST(NmeaReceivers, Gll) {
 // "$GPVTG,70.52,T,87.27,M,10.17,N,18.83,K,D*29".
 TEST(NmeaReceivers, GllAndVtgOnlyReceiverGivesPositionSpeedAndCourse) {
   NmeaParser p;
-  EXPECT_EQ(feed(p, line("$GPGLL,1353.25162451,N,05445.30213512,W,060000.00,A,D*7B") +
-                        line("$GPVTG,70.52,T,87.27,M,10.17,N,18.83,K,D*29"), 500), 2);
+  EXPECT_EQ(feed(p,
+                 line("$GPGLL,1353.25162451,N,05445.30213512,W,060000.00,A,D*7B") +
+                     line("$GPVTG,70.52,T,87.27,M,10.17,N,18.83,K,D*29"),
+                 500),
+            2);
   EXPECT_TRUE(gps::is_measured_fix(p));
   EXPECT_EQ(p.location().lat_e7, e7(13, 53.25162451, false));
   EXPECT_EQ(p.speed_knots_e3(), 10170u);
@@ -367,9 +371,15 @@ TEST(NmeaReceivers, GnsModesPerConstellation) {
   EXPECT_EQ(p.location().lon_e7, e7(0, 12.28663, true));
   EXPECT_STREQ(p.constellation_modes(), "AA");
   EXPECT_TRUE(p.has_fix());
-  struct Case { const char* modes; uint8_t quality; bool location; bool fix; } cases[] = {
-      {"NDAN", gps::kQualityDgps, true, true}, {"NR", gps::kQualityRtkFixed, true, true},
-      {"EN", gps::kQualityEstimated, true, false}, {"NNNN", gps::kQualityInvalid, false, false}};
+  struct Case {
+    const char* modes;
+    uint8_t quality;
+    bool location;
+    bool fix;
+  } cases[] = {{"NDAN", gps::kQualityDgps, true, true},
+               {"NR", gps::kQualityRtkFixed, true, true},
+               {"EN", gps::kQualityEstimated, true, false},
+               {"NNNN", gps::kQualityInvalid, false, false}};
   for (const Case& c : cases) {
     NmeaParser q;
     std::string b = "GPGNS,091547.00,5114.50897,N,00012.28663,W," + std::string(c.modes) + ",10,0.83,111.1,45.6,,,V";
@@ -411,7 +421,7 @@ TEST(NmeaReceivers, ImpossiblePositionInANoFixSentenceIsNoPositionNotAnError) {
   EXPECT_EQ(c.malformed, 0u);
   EXPECT_FALSE(p.valid(gps::kLocation));
   EXPECT_FALSE(p.has_fix());
-  EXPECT_EQ(p.time().second, 13);   // the rest of the sentence is kept
+  EXPECT_EQ(p.time().second, 13);  // the rest of the sentence is kept
   EXPECT_EQ(p.date().year, 2017);
   // The same numbers in a sentence that claims a fix are malformed, and nothing is kept.
   EXPECT_EQ(feed(p, sentence("GPGGA,210214.000,5360.0000,N,00754.1630,E,1,05,1.2,52.8,M,0.0,M,,0000")), 0);
@@ -430,14 +440,14 @@ TEST(NmeaReceivers, ImpossiblePositionInANoFixSentenceIsNoPositionNotAnError) {
 // talker; GSV from the GPSlim236 capture is a GNSS sentence type not parsed here.
 TEST(NmeaReceivers, UnsupportedTalkerAndTypeAreCountedApart) {
   NmeaParser p;
-  EXPECT_EQ(feed(p, line("$PGRMZ,162,f,3*1E") + line("$PGRMM,NAD83*29") +
-                        line("$GPGSV,3,3,11,04,14,040,,24,02,020,,20,00,342,*4D") + sentence("") +
-                        sentence("GPGGAX,1")),
-            0);
+  EXPECT_EQ(
+      feed(p, line("$PGRMZ,162,f,3*1E") + line("$PGRMM,NAD83*29") +
+                  line("$GPGSV,3,3,11,04,14,040,,24,02,020,,20,00,342,*4D") + sentence("") + sentence("GPGGAX,1")),
+      0);
   const gps::Counters& c = p.counters();
   EXPECT_EQ(c.passed_checksum, 5u);
-  EXPECT_EQ(c.unsupported_talker, 3u);   // PGRMZ, PGRMM, and the empty name
-  EXPECT_EQ(c.unsupported_type, 2u);     // GSV, and a six-letter GP name
+  EXPECT_EQ(c.unsupported_talker, 3u);  // PGRMZ, PGRMM, and the empty name
+  EXPECT_EQ(c.unsupported_type, 2u);    // GSV, and a six-letter GP name
   EXPECT_EQ(c.malformed, 0u);
 }
 

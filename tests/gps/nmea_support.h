@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // nmea_support.h - building sentences and feeding them, for the gps tests.
 #pragma once
 

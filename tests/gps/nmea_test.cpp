@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Unit tests of gps::NmeaParser on hand-built sentences. Expected values come from the NMEA text
 // by hand (degrees + minutes / 60, knots, ...), computed here in double, never from the parser.
 #include <gtest/gtest.h>
@@ -44,7 +45,7 @@ TEST(NmeaParser, GgaValuesAreCommittedAfterTheChecksum) {
   EXPECT_EQ(p.location_time_of_day_ms(), ((12u * 60u + 35u) * 60u + 19u) * 1000u);
   EXPECT_EQ(p.last_sentence(), gps::Sentence::kGga);
   EXPECT_EQ(p.last_talker(), gps::Talker::kGP);
-  EXPECT_FALSE(p.valid(gps::kSpeed));   // GGA carries none
+  EXPECT_FALSE(p.valid(gps::kSpeed));  // GGA carries none
   EXPECT_FALSE(p.valid(gps::kDate));
   const gps::Counters& c = p.counters();
   EXPECT_EQ(c.passed_checksum, 1u);
@@ -65,7 +66,7 @@ TEST(NmeaParser, RmcValues) {
   EXPECT_EQ(p.date().month, 3);
   EXPECT_EQ(p.date().day, 23);
   EXPECT_TRUE(p.has_fix());
-  EXPECT_FALSE(p.valid(gps::kFixQuality));   // an NMEA 2.2 RMC says nothing about the quality
+  EXPECT_FALSE(p.valid(gps::kFixQuality));  // an NMEA 2.2 RMC says nothing about the quality
   EXPECT_FALSE(p.valid(gps::kAltitude));
 }
 
@@ -74,7 +75,7 @@ TEST(NmeaParser, SouthAndWestAreNegative) {
   feed(p, sentence("GNGGA,000000.00,3351.1234,S,15112.5678,W,2,12,0.7,-12.5,M,20.0,M,1.0,0001"));
   EXPECT_EQ(p.location().lat_e7, e7(33, 51.1234, true));
   EXPECT_EQ(p.location().lon_e7, e7(151, 12.5678, true));
-  EXPECT_EQ(p.altitude_mm(), -12500);   // below sea level (TinyGPS++ users lost this sign)
+  EXPECT_EQ(p.altitude_mm(), -12500);  // below sea level (TinyGPS++ users lost this sign)
   EXPECT_EQ(p.fix_quality(), gps::kQualityDgps);
   EXPECT_EQ(p.last_talker(), gps::Talker::kGN);
 }
@@ -104,7 +105,7 @@ TEST(NmeaParser, ChecksumFailureCommitsNothing) {
 
 TEST(NmeaParser, ChecksumDigitsMayBeLowerCase) {
   NmeaParser p;
-  std::string s = sentence(kRmc);   // ...*hh\r\n
+  std::string s = sentence(kRmc);  // ...*hh\r\n
   for (size_t i = s.size() - 4; i < s.size() - 2; ++i) s[i] = (char)tolower(s[i]);
   ASSERT_EQ(s.substr(s.size() - 5), "*6a\r\n");
   EXPECT_EQ(feed(p, s), 1);
@@ -116,7 +117,7 @@ TEST(NmeaParser, CompletesOnTheLineEndOnly) {
   for (size_t i = 0; i + 2 < s.size(); ++i) EXPECT_FALSE(p.encode((uint8_t)s[i], 0)) << i;
   EXPECT_TRUE(p.encode('\r', 0));
   EXPECT_FALSE(p.encode('\n', 0));
-  EXPECT_EQ(feed(p, sentence(kGga, "\n")), 1);   // LF alone ends a line too
+  EXPECT_EQ(feed(p, sentence(kGga, "\n")), 1);  // LF alone ends a line too
 }
 
 TEST(NmeaParser, ASentenceWithoutChecksumIsNeverTrusted) {
@@ -137,12 +138,12 @@ TEST(NmeaParser, MalformedChecksumFieldsFail) {
 
 TEST(NmeaParser, TornSentenceResynchronizesOnTheNextDollar) {
   NmeaParser p;
-  std::string torn = sentence(kGga).substr(0, 30);   // a reconnect cut it here
+  std::string torn = sentence(kGga).substr(0, 30);  // a reconnect cut it here
   EXPECT_EQ(feed(p, torn + sentence(kRmc)), 1);
   EXPECT_EQ(p.counters().torn, 1u);
   EXPECT_EQ(p.counters().passed_checksum, 1u);
   EXPECT_EQ(p.last_sentence(), gps::Sentence::kRmc);
-  EXPECT_FALSE(p.valid(gps::kAltitude));   // the torn GGA's altitude never arrived
+  EXPECT_FALSE(p.valid(gps::kAltitude));  // the torn GGA's altitude never arrived
 }
 
 TEST(NmeaParser, LineNoiseInsideASentenceDropsIt) {
@@ -169,11 +170,11 @@ TEST(NmeaParser, GarbageBetweenSentencesIsIgnored) {
 
 TEST(NmeaParser, OverlongSentenceIsDroppedAndTheNextOneParses) {
   std::string body = std::string(kGga) + ",";
-  while (body.size() < NmeaParser::kMaxSentenceChars) body += "0";   // '$' + body + '*hh' > max
+  while (body.size() < NmeaParser::kMaxSentenceChars) body += "0";  // '$' + body + '*hh' > max
   for (const char* between : {"\r\n", ""}) {
     NmeaParser p;
     std::string s = sentence(body);
-    s = s.substr(0, s.size() - 2) + between;   // the long line, then straight into the next one
+    s = s.substr(0, s.size() - 2) + between;  // the long line, then straight into the next one
     EXPECT_EQ(feed(p, s + sentence(kRmc)), 1) << between;
     EXPECT_EQ(p.counters().overlong, 1u);
     EXPECT_EQ(p.counters().passed_checksum, 1u);
@@ -183,7 +184,7 @@ TEST(NmeaParser, OverlongSentenceIsDroppedAndTheNextOneParses) {
 
 TEST(NmeaParser, LongestAllowedSentenceParses) {
   std::string body = std::string(kGga) + ",";
-  while (body.size() + 4 < NmeaParser::kMaxSentenceChars) body += "0";   // '$' + body + '*hh' = max
+  while (body.size() + 4 < NmeaParser::kMaxSentenceChars) body += "0";  // '$' + body + '*hh' = max
   ASSERT_EQ(body.size() + 4, NmeaParser::kMaxSentenceChars);
   NmeaParser p;
   EXPECT_EQ(feed(p, sentence(body)), 1);
@@ -196,7 +197,7 @@ TEST(NmeaParser, LongestAllowedSentenceParses) {
 // TinyGPS++ keeps 15 characters of a field and Betaflight once wrote one past its 15-byte term
 // buffer: here fields are read digit by digit, so length only changes what the digits say.
 TEST(NmeaParser, LongFieldsNeitherOverflowNorTruncate) {
-  const std::string lat15 = "4807.0380000000";   // 15 characters
+  const std::string lat15 = "4807.0380000000";  // 15 characters
   ASSERT_EQ(lat15.size(), 15u);
   for (const std::string& lat : {lat15, lat15 + "0", lat15 + "0000000000000000000000000"}) {
     NmeaParser p;
@@ -216,44 +217,44 @@ TEST(NmeaParser, LongFieldsNeitherOverflowNorTruncate) {
 // Each body has a correct checksum and one field that is not what NMEA allows there.
 TEST(NmeaParser, FieldSyntaxIsCheckedEvenWhenTheChecksumPasses) {
   const char* bad[] = {
-      "GPGGA,123519,48O7.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,",    // letter O in a number
-      "GPGGA,123519,4860.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,",    // 60 minutes
-      "GPGGA,123519,9100.000,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,",    // latitude 91
-      "GPGGA,123519,9000.001,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,",    // just past the pole
-      "GPGGA,123519,4807.038,N,18100.000,E,1,08,0.9,545.4,M,46.9,M,,",    // longitude 181
-      "GPGGA,123519,807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,",     // 3 integer digits
-      "GPGGA,123519,4807.038,N,1131.000,E,1,08,0.9,545.4,M,46.9,M,,",     // 4 integer digits
-      "GPGGA,123519,4807.038,X,01131.000,E,1,08,0.9,545.4,M,46.9,M,,",    // hemisphere X
-      "GPGGA,123519,4807.038,NN,01131.000,E,1,08,0.9,545.4,M,46.9,M,,",   // two letters
-      "GPGGA,123519,4807.038,N,01131.000,N,1,08,0.9,545.4,M,46.9,M,,",    // N for a longitude
-      "GPGGA,123519,4807.038,N,01131.000,E,9,08,0.9,545.4,M,46.9,M,,",    // quality 9
-      "GPGGA,123519,4807.038,N,01131.000,E,11,08,0.9,545.4,M,46.9,M,,",   // quality 11
-      "GPGGA,123519,4807.038,N,01131.000,E,1,8.5,0.9,545.4,M,46.9,M,,",   // fractional satellites
-      "GPGGA,123519,4807.038,N,01131.000,E,1,08,-0.9,545.4,M,46.9,M,,",   // negative HDOP
-      "GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4.1,M,46.9,M,,",  // two points
-      "GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,54-5.4,M,46.9,M,,",   // '-' inside
-      "GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.,M,46.9,M,,",     // point, no digits
-      "GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,F,46.9,M,,",    // feet
-      "GPGGA,243519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,",    // hour 24
-      "GPGGA,126019,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,",    // minute 60
-      "GPGGA,12351,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,",     // 5-digit time
-      "GPGGA,123519,4807.038,,01131.000,E,1,08,0.9,545.4,M,46.9,M,,",     // latitude, no hemisphere
-      "GPGGA,123519,,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,",            // hemisphere, no latitude
-      "GPGGA,123519,,,,,1,08,0.9,545.4,M,46.9,M,,",                       // quality 1, no position
-      "GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M",      // 13 fields
-      "GPRMC,123519,X,4807.038,N,01131.000,E,022.4,084.4,230394,003.1,W",  // status X
-      "GPRMC,123519,,4807.038,N,01131.000,E,022.4,084.4,230394,003.1,W",   // no status
-      "GPRMC,123519,A,4807.038,N,01131.000,E,022.4,360.1,230394,003.1,W",  // course > 360
-      "GPRMC,123519,A,4807.038,N,01131.000,E,022.4,084.4,320394,003.1,W",  // day 32
-      "GPRMC,123519,A,4807.038,N,01131.000,E,022.4,084.4,231394,003.1,W",  // month 13
-      "GPRMC,123519,A,4807.038,N,01131.000,E,022.4,084.4,2303945,003.1,W", // 7-digit date
-      "GPRMC,123519,A,4807.038,N,01131.000,E,022.4,084.4,230394.0,003.1,W", // date with a point
-      "GPRMC,123519,A,4807.038,N,01131.000,E,022.4,084.4,230394,003.1,W,Z", // mode Z
-      "GPRMC,123519,A,4807.038,N,01131.000,E,022.4,084.4,230394,003.1",    // 11 fields
-      "GPVTG,054.7,X,034.4,M,005.5,N,010.2,K",                             // X for T
-      "GPVTG,054.7,034.4,005.5,010.2",                                     // NMEA 1.x layout
-      "GPGSA,A,4,04,05,,09,12,,,24,,,,,2.5,1.3,2.1",                       // fix mode 4
-      "GPGSA,A,3,04,05,,09,12,,,24,,,,,2.5,1.3",                           // 17 fields
+      "GPGGA,123519,48O7.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,",       // letter O in a number
+      "GPGGA,123519,4860.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,",       // 60 minutes
+      "GPGGA,123519,9100.000,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,",       // latitude 91
+      "GPGGA,123519,9000.001,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,",       // just past the pole
+      "GPGGA,123519,4807.038,N,18100.000,E,1,08,0.9,545.4,M,46.9,M,,",       // longitude 181
+      "GPGGA,123519,807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,",        // 3 integer digits
+      "GPGGA,123519,4807.038,N,1131.000,E,1,08,0.9,545.4,M,46.9,M,,",        // 4 integer digits
+      "GPGGA,123519,4807.038,X,01131.000,E,1,08,0.9,545.4,M,46.9,M,,",       // hemisphere X
+      "GPGGA,123519,4807.038,NN,01131.000,E,1,08,0.9,545.4,M,46.9,M,,",      // two letters
+      "GPGGA,123519,4807.038,N,01131.000,N,1,08,0.9,545.4,M,46.9,M,,",       // N for a longitude
+      "GPGGA,123519,4807.038,N,01131.000,E,9,08,0.9,545.4,M,46.9,M,,",       // quality 9
+      "GPGGA,123519,4807.038,N,01131.000,E,11,08,0.9,545.4,M,46.9,M,,",      // quality 11
+      "GPGGA,123519,4807.038,N,01131.000,E,1,8.5,0.9,545.4,M,46.9,M,,",      // fractional satellites
+      "GPGGA,123519,4807.038,N,01131.000,E,1,08,-0.9,545.4,M,46.9,M,,",      // negative HDOP
+      "GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4.1,M,46.9,M,,",     // two points
+      "GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,54-5.4,M,46.9,M,,",      // '-' inside
+      "GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.,M,46.9,M,,",        // point, no digits
+      "GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,F,46.9,M,,",       // feet
+      "GPGGA,243519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,",       // hour 24
+      "GPGGA,126019,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,",       // minute 60
+      "GPGGA,12351,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,",        // 5-digit time
+      "GPGGA,123519,4807.038,,01131.000,E,1,08,0.9,545.4,M,46.9,M,,",        // latitude, no hemisphere
+      "GPGGA,123519,,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,",               // hemisphere, no latitude
+      "GPGGA,123519,,,,,1,08,0.9,545.4,M,46.9,M,,",                          // quality 1, no position
+      "GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M",         // 13 fields
+      "GPRMC,123519,X,4807.038,N,01131.000,E,022.4,084.4,230394,003.1,W",    // status X
+      "GPRMC,123519,,4807.038,N,01131.000,E,022.4,084.4,230394,003.1,W",     // no status
+      "GPRMC,123519,A,4807.038,N,01131.000,E,022.4,360.1,230394,003.1,W",    // course > 360
+      "GPRMC,123519,A,4807.038,N,01131.000,E,022.4,084.4,320394,003.1,W",    // day 32
+      "GPRMC,123519,A,4807.038,N,01131.000,E,022.4,084.4,231394,003.1,W",    // month 13
+      "GPRMC,123519,A,4807.038,N,01131.000,E,022.4,084.4,2303945,003.1,W",   // 7-digit date
+      "GPRMC,123519,A,4807.038,N,01131.000,E,022.4,084.4,230394.0,003.1,W",  // date with a point
+      "GPRMC,123519,A,4807.038,N,01131.000,E,022.4,084.4,230394,003.1,W,Z",  // mode Z
+      "GPRMC,123519,A,4807.038,N,01131.000,E,022.4,084.4,230394,003.1",      // 11 fields
+      "GPVTG,054.7,X,034.4,M,005.5,N,010.2,K",                               // X for T
+      "GPVTG,054.7,034.4,005.5,010.2",                                       // NMEA 1.x layout
+      "GPGSA,A,4,04,05,,09,12,,,24,,,,,2.5,1.3,2.1",                         // fix mode 4
+      "GPGSA,A,3,04,05,,09,12,,,24,,,,,2.5,1.3",                             // 17 fields
   };
   for (const char* body : bad) {
     NmeaParser p;
@@ -262,7 +263,7 @@ TEST(NmeaParser, FieldSyntaxIsCheckedEvenWhenTheChecksumPasses) {
     EXPECT_EQ(p.counters().malformed, 1u) << body;
     EXPECT_EQ(p.counters().with_fix, 0u) << body;
     EXPECT_FALSE(p.valid(gps::kLocation)) << body;
-    EXPECT_FALSE(p.valid(gps::kTime)) << body;   // nothing of a malformed sentence is kept
+    EXPECT_FALSE(p.valid(gps::kTime)) << body;  // nothing of a malformed sentence is kept
     EXPECT_FALSE(p.valid(gps::kCourse)) << body;
     EXPECT_FALSE(p.valid(gps::kHdop)) << body;
   }
@@ -313,10 +314,10 @@ TEST(NmeaParser, NoFixSentencesKeepTheLastPositionButSayNoFix) {
   // Quality 0 with a (stale) position, as SiRF receivers send after losing the sky.
   EXPECT_EQ(feed(p, sentence("GPGGA,123520,4900.000,N,01131.000,E,0,00,50.0,545.4,M,46.9,M,,"), 2000), 1);
   EXPECT_FALSE(p.has_fix());
-  EXPECT_EQ(p.location().lat_e7, e7(48, 7.038, false));   // not the no-fix position
+  EXPECT_EQ(p.location().lat_e7, e7(48, 7.038, false));  // not the no-fix position
   EXPECT_EQ(p.age_ms(gps::kLocation, 2500), 1500u);
   EXPECT_FALSE(p.valid(gps::kAltitude));
-  EXPECT_EQ(p.hdop_e2(), 5000);   // HDOP and time are still the receiver's report
+  EXPECT_EQ(p.hdop_e2(), 5000);  // HDOP and time are still the receiver's report
   EXPECT_EQ(p.time().second, 20);
   // RMC 'V': no location, no speed, quality 0; time and date still committed.
   EXPECT_EQ(feed(p, sentence("GPRMC,123521,V,4900.000,N,01131.000,E,5.0,10.0,240394,,,A"), 3000), 1);
@@ -329,9 +330,13 @@ TEST(NmeaParser, NoFixSentencesKeepTheLastPositionButSayNoFix) {
 
 // Estimated (E), manual (M) and simulated (S) positions are reported, but are no fix.
 TEST(NmeaParser, RmcModeLetterGivesTheFixQuality) {
-  struct Case { char mode; uint8_t quality; bool fix; bool location; } cases[] = {
-      {'A', 1, true, true}, {'D', 2, true, true}, {'R', 4, true, true}, {'F', 5, true, true},
-      {'E', 6, false, true}, {'M', 7, false, true}, {'S', 8, false, true}, {'N', 0, false, false}};
+  struct Case {
+    char mode;
+    uint8_t quality;
+    bool fix;
+    bool location;
+  } cases[] = {{'A', 1, true, true},  {'D', 2, true, true},  {'R', 4, true, true},  {'F', 5, true, true},
+               {'E', 6, false, true}, {'M', 7, false, true}, {'S', 8, false, true}, {'N', 0, false, false}};
   for (const Case& c : cases) {
     NmeaParser p;
     std::string body = std::string(kRmc) + "," + c.mode;
@@ -361,26 +366,27 @@ TEST(NmeaParser, VtgAndGsa) {
   EXPECT_EQ(p.course_cdeg(), 5470);
   EXPECT_EQ(p.speed_knots_e3(), 5500u);
   EXPECT_EQ(p.last_sentence(), gps::Sentence::kVtg);
-  EXPECT_EQ(feed(p, sentence("GPVTG,,T,,M,,N,,K,N"), 6), 1);   // "not valid": nothing changes
+  EXPECT_EQ(feed(p, sentence("GPVTG,,T,,M,,N,,K,N"), 6), 1);  // "not valid": nothing changes
   EXPECT_EQ(p.course_cdeg(), 5470);
   EXPECT_EQ(p.age_ms(gps::kCourse, 6), 1u);
-  EXPECT_EQ(feed(p, sentence("GPVTG,360.0,T,,M,0.13,N,0.2,K,A")), 1);   // 360 is north
+  EXPECT_EQ(feed(p, sentence("GPVTG,360.0,T,,M,0.13,N,0.2,K,A")), 1);  // 360 is north
   EXPECT_EQ(p.course_cdeg(), 0);
   EXPECT_EQ(p.speed_knots_e3(), 130u);
   EXPECT_EQ(feed(p, sentence("GPGSA,A,3,04,05,,09,12,,,24,,,,,2.5,1.3,2.1"), 7), 1);
   EXPECT_EQ(p.fix_mode(), 3);
   EXPECT_EQ(p.hdop_e2(), 130);
   EXPECT_EQ(p.last_sentence(), gps::Sentence::kGsa);
-  EXPECT_EQ(feed(p, sentence("GNGSA,A,3,04,05,,09,12,,,24,,,,,2.5,1.4,2.1,1")), 1);   // NMEA 4.1
+  EXPECT_EQ(feed(p, sentence("GNGSA,A,3,04,05,,09,12,,,24,,,,,2.5,1.4,2.1,1")), 1);  // NMEA 4.1
   EXPECT_EQ(p.hdop_e2(), 140);
   EXPECT_FALSE(p.valid(gps::kLocation));
 }
 
 TEST(NmeaParser, EveryGnssTalkerIsParsedOthersAreOnlyCounted) {
-  struct Case { const char* id; gps::Talker talker; } cases[] = {
-      {"GP", gps::Talker::kGP}, {"GN", gps::Talker::kGN}, {"GL", gps::Talker::kGL},
-      {"GA", gps::Talker::kGA}, {"GB", gps::Talker::kGB}, {"BD", gps::Talker::kBD},
-      {"GQ", gps::Talker::kGQ}};
+  struct Case {
+    const char* id;
+    gps::Talker talker;
+  } cases[] = {{"GP", gps::Talker::kGP}, {"GN", gps::Talker::kGN}, {"GL", gps::Talker::kGL}, {"GA", gps::Talker::kGA},
+               {"GB", gps::Talker::kGB}, {"BD", gps::Talker::kBD}, {"GQ", gps::Talker::kGQ}};
   for (const Case& c : cases) {
     NmeaParser p;
     std::string body = std::string(c.id) + (kGga + 2);
@@ -389,9 +395,9 @@ TEST(NmeaParser, EveryGnssTalkerIsParsedOthersAreOnlyCounted) {
     EXPECT_TRUE(p.valid(gps::kLocation)) << c.id;
   }
   NmeaParser p;
-  for (const char* body : {"XXGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,",
-                           "PGRME,15.0,M,45.0,M,25.0,M", "GPGSV,1,1,01,02,15,123,",
-                           "GPGGAX,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,", ""}) {
+  for (const char* body :
+       {"XXGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,", "PGRME,15.0,M,45.0,M,25.0,M",
+        "GPGSV,1,1,01,02,15,123,", "GPGGAX,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,", ""}) {
     EXPECT_EQ(feed(p, sentence(body)), 0) << body;
   }
   EXPECT_EQ(p.counters().passed_checksum, 5u);
@@ -406,7 +412,7 @@ TEST(NmeaParser, TimeAndDateFields) {
   EXPECT_EQ(p.time().second, 59);
   EXPECT_EQ(p.time().millisecond, 999);
   EXPECT_EQ(p.date().year, 1980);
-  feed(p, sentence("GPRMC,000060.5,A,4807.038,N,01131.000,E,0.0,0.0,311279,,"));   // leap second
+  feed(p, sentence("GPRMC,000060.5,A,4807.038,N,01131.000,E,0.0,0.0,311279,,"));  // leap second
   EXPECT_EQ(p.time().second, 60);
   EXPECT_EQ(p.time().millisecond, 500);
   EXPECT_EQ(p.date().year, 2079);
@@ -428,7 +434,7 @@ TEST(NmeaParser, ValidUpdatedAndAge) {
   feed(p, sentence(kRmc), 2000);
   EXPECT_TRUE(p.updated(gps::kLocation));
   EXPECT_EQ(p.age_ms(gps::kLocation, 2000), 0u);
-  EXPECT_EQ(p.age_ms(gps::kAltitude, 2000), 1000u);   // RMC has no altitude
+  EXPECT_EQ(p.age_ms(gps::kAltitude, 2000), 1000u);  // RMC has no altitude
   p.clear_updated();
   EXPECT_FALSE(p.updated(gps::kSpeed));
   // The caller's millisecond clock wraps after 49.7 days; ages do not care.
@@ -443,7 +449,7 @@ TEST(NmeaParser, ResetForgetsEverything) {
   p.reset();
   EXPECT_FALSE(p.valid(gps::kLocation));
   EXPECT_EQ(p.counters().chars, 0u);
-  EXPECT_EQ(feed(p, ",3*00\r\n"), 0);   // the partial sentence is gone too
+  EXPECT_EQ(feed(p, ",3*00\r\n"), 0);  // the partial sentence is gone too
   EXPECT_EQ(p.counters().failed_checksum + p.counters().torn, 0u);
 }
 

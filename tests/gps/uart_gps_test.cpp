@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The receiver's path in the firmware, on the host fakes: bytes arrive at 4800 baud (480 bytes/s)
 // into the USART2 RX ring, and a 100 Hz loop drains the ring into the parser. A full ring drops
 // and counts new bytes; the parser then sees a sentence with bytes missing, which fails its
@@ -19,7 +20,7 @@ namespace {
 
 using hal::uart::Port;
 
-constexpr double kBytesPerSecond = 4800.0 / 10.0;   // 8N1: ten bits a byte
+constexpr double kBytesPerSecond = 4800.0 / 10.0;  // 8N1: ten bits a byte
 constexpr uint32_t kLoopPeriodMs = 10;
 
 struct Receiver {
@@ -76,7 +77,7 @@ TEST_F(UartGps, A64ByteRingDrainedAt100HzLosesNothing) {
   EXPECT_EQ(r.parser.counters().passed_checksum, 325u);
   EXPECT_EQ(r.parser.counters().failed_checksum + r.parser.counters().torn, 0u);
   printf("at 480 bytes/s and 100 Hz the ring held at most %u bytes\n", r.max_fill);
-  EXPECT_LE(r.max_fill, 6);   // 4.8 bytes arrive per 10 ms
+  EXPECT_LE(r.max_fill, 6);  // 4.8 bytes arrive per 10 ms
 }
 
 TEST_F(UartGps, ALoopStallOverflowsTheRingCountedAndNoCorruptFixIsCommitted) {
@@ -94,12 +95,12 @@ TEST_F(UartGps, ALoopStallOverflowsTheRingCountedAndNoCorruptFixIsCommitted) {
   stream(r, text, 10000, 10400);
   const uint16_t dropped = hal::uart::stats(Port::kUsart2).rx_dropped;
   const gps::Counters& c = r.parser.counters();
-  printf("400 ms stall: %u bytes dropped by the ring; parser: %u failed checksum, %u torn, %u passed\n",
-         dropped, c.failed_checksum, c.torn, c.passed_checksum);
+  printf("400 ms stall: %u bytes dropped by the ring; parser: %u failed checksum, %u torn, %u passed\n", dropped,
+         c.failed_checksum, c.torn, c.passed_checksum);
   EXPECT_NEAR(dropped, 192 - 64, 6);
   EXPECT_GE(c.failed_checksum + c.torn + c.overlong, 1u);
   EXPECT_LT(c.passed_checksum, 325u);
-  EXPECT_GT(c.passed_checksum, 300u);   // only the sentences that lost bytes are gone
+  EXPECT_GT(c.passed_checksum, 300u);  // only the sentences that lost bytes are gone
   for (const auto& fix : r.fixes) EXPECT_TRUE(truth.count(fix)) << fix.first << "," << fix.second;
 }
 

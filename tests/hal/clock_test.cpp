@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include <gtest/gtest.h>
 
 #include "clock_compose.h"
@@ -52,7 +53,7 @@ TEST_F(ClockTest, TicksWrapAtTwoToTheThirtyTwo) {
   uint32_t before = hal::clock::now_ticks();
   hal::fake::clock_advance_ticks(0x20);
   uint32_t after = hal::clock::now_ticks();
-  EXPECT_LT(after, before);                       // the raw value wrapped
+  EXPECT_LT(after, before);                        // the raw value wrapped
   EXPECT_EQ(hal::time_diff(after, before), 0x20);  // the difference did not
   EXPECT_TRUE(hal::time_reached(after, before + 0x10));
   EXPECT_FALSE(hal::time_reached(before, after));
@@ -71,9 +72,9 @@ TEST_F(ClockTest, MicrosecondsWrapAtTwoToTheThirtyTwo) {
 TEST_F(ClockTest, TickFiresAtThePeriodAndCountsMissedTicks) {
   ASSERT_TRUE(hal::clock::start_tick(20000));  // 100 Hz
   EXPECT_EQ(hal::clock::take_ticks(), 0u);
-  EXPECT_EQ(hal::clock::wait_tick(), 1u);      // sleeps to the first tick
+  EXPECT_EQ(hal::clock::wait_tick(), 1u);  // sleeps to the first tick
   EXPECT_EQ(hal::clock::now_ticks(), 20000u);
-  hal::fake::clock_advance_us(25000);          // an iteration that ran 2.5 periods
+  hal::fake::clock_advance_us(25000);  // an iteration that ran 2.5 periods
   EXPECT_EQ(hal::clock::wait_tick(), 2u);
   EXPECT_EQ(hal::clock::wait_tick(), 1u);
   EXPECT_EQ(hal::clock::now_ticks(), 80000u);

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include <gtest/gtest.h>
 
 #include "fake_hal.h"
@@ -7,16 +8,16 @@
 namespace {
 
 TEST(PwmMath, FrameTopForTheSupportedRates) {
-  EXPECT_EQ(hal::detail::frame_top(50), 39999);   // 20 ms
-  EXPECT_EQ(hal::detail::frame_top(400), 4999);   // 2.5 ms
-  EXPECT_EQ(hal::detail::frame_top(490), 4080);   // 2.0405 ms, still > 2000 us
+  EXPECT_EQ(hal::detail::frame_top(50), 39999);  // 20 ms
+  EXPECT_EQ(hal::detail::frame_top(400), 4999);  // 2.5 ms
+  EXPECT_EQ(hal::detail::frame_top(490), 4080);  // 2.0405 ms, still > 2000 us
 }
 
 TEST(PwmMath, PulseClampsAndCompareValue) {
   EXPECT_EQ(hal::detail::clamp_pulse_ticks(0), 2000);
   EXPECT_EQ(hal::detail::clamp_pulse_ticks(3001), 3001);  // 1500.5 us: half-us resolution kept
   EXPECT_EQ(hal::detail::clamp_pulse_ticks(60000), 4000);
-  EXPECT_EQ(hal::detail::pulse_to_ocr(3000), 2999);       // high for OCR + 1 ticks
+  EXPECT_EQ(hal::detail::pulse_to_ocr(3000), 2999);  // high for OCR + 1 ticks
 }
 
 TEST(PwmMath, FrameRateRange) {

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include <gtest/gtest.h>
 
 #include <string>
@@ -271,8 +272,8 @@ TEST_F(I2cTest, ABlockingCallWaitsForTheQueueFirst) {
 TEST_F(I2cTest, TheQueueRefusesBadArgumentsAndAFifthJob) {
   ReadJob jobs[hal::i2c::kReadQueueSlots + 1] = {};
   uint8_t buf[1];
-  EXPECT_FALSE(hal::i2c::queue_read(jobs[0], 0x80, 0x00, buf, 1));     // address above 0x7F
-  EXPECT_FALSE(hal::i2c::queue_read(jobs[0], 0x53, 0x00, buf, 0));     // nothing to read
+  EXPECT_FALSE(hal::i2c::queue_read(jobs[0], 0x80, 0x00, buf, 1));  // address above 0x7F
+  EXPECT_FALSE(hal::i2c::queue_read(jobs[0], 0x53, 0x00, buf, 0));  // nothing to read
   EXPECT_FALSE(hal::i2c::queue_read(jobs[0], 0x53, 0x00, nullptr, 1));
   EXPECT_EQ(hal::i2c::finish(jobs[0]), Status::kBadArgument);  // never queued
   for (uint8_t i = 0; i < hal::i2c::kReadQueueSlots; ++i) {

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include <gtest/gtest.h>
 
 #include <string.h>
@@ -84,8 +85,7 @@ TEST_F(MiscTest, EepromRejectsOutOfRange) {
 
 TEST_F(MiscTest, ResetCauseNamesTheMostSeriousCause) {
   EXPECT_STREQ(hal::system::reset_cause_name(hal::system::kResetPowerOn), "power-on");
-  EXPECT_STREQ(hal::system::reset_cause_name(hal::system::kResetWatchdog | hal::system::kResetExternal),
-               "watchdog");
+  EXPECT_STREQ(hal::system::reset_cause_name(hal::system::kResetWatchdog | hal::system::kResetExternal), "watchdog");
   EXPECT_STREQ(hal::system::reset_cause_name(hal::system::kResetBrownOut), "brown-out");
   EXPECT_STREQ(hal::system::reset_cause_name(0), "none");
   hal::fake::set_reset_cause(hal::system::kResetWatchdog);
@@ -123,7 +123,7 @@ TEST_F(MiscTest, SpiClockRoundsDownAndExchangesFullDuplex) {
   hal::spi::init(5000000);
   EXPECT_EQ(hal::spi::clock_hz(), 4000000u);
   hal::spi::init(100000);
-  EXPECT_EQ(hal::spi::clock_hz(), 125000u);  // slowest divider, 128
+  EXPECT_EQ(hal::spi::clock_hz(), 125000u);   // slowest divider, 128
   EXPECT_EQ(hal::spi::transfer(0x10), 0xFF);  // nothing attached: MISO floats high
   Echo e;
   hal::fake::spi_attach(&e);

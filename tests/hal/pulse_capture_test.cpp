@@ -1,9 +1,10 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include <gtest/gtest.h>
 
+#include "edge_ring.h"
 #include "fake_hal.h"
 #include "hal/clock.h"
 #include "hal/pulse_capture.h"
-#include "edge_ring.h"
 #include "pulse_decoder.h"
 
 namespace {
@@ -44,7 +45,7 @@ TEST_F(PulseCaptureTest, SimultaneousEdgesOnSeveralChannels) {
   for (int ch = 0; ch < 6; ++ch) {
     hal::fake::clock_advance_us(widths_us[ch] - t);
     t = widths_us[ch];
-    levels &= (uint8_t)~(1u << ch);
+    levels &= (uint8_t) ~(1u << ch);
     hal::fake::pulse_capture_set_levels(levels);
   }
   auto s = snap();
@@ -159,7 +160,7 @@ TEST(PulseDecoder, PinsOutsideTheSixChannelsAreIgnored) {
 namespace {
 TEST(PulseDecoder, FallWithoutASeenRiseIsNotAPulse) {
   hal::detail::PulseDecoder d;
-  d.reset(0x3F);       // lines high when capture starts (mid-pulse, or pull-ups)
+  d.reset(0x3F);  // lines high when capture starts (mid-pulse, or pull-ups)
   d.on_edge(0x00, 5000);
   for (int ch = 0; ch < 6; ++ch) EXPECT_EQ(d.snapshot().pulse_count[ch], 0) << ch;
   d.on_edge(0x01, 6000);

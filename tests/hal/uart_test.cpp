@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include <gtest/gtest.h>
 
 #include "fake_hal.h"
@@ -23,7 +24,7 @@ class UartTest : public ::testing::Test {
 TEST(UartBaud, DividersForTheBaudRatesInUse) {
   uint16_t ubrr = 0;
   ASSERT_TRUE(hal::detail::ubrr_u2x(16000000UL, 115200, ubrr));
-  EXPECT_EQ(ubrr, 16);   // 117647 baud, +2.1%: what the Arduino bootloader uses
+  EXPECT_EQ(ubrr, 16);  // 117647 baud, +2.1%: what the Arduino bootloader uses
   ASSERT_TRUE(hal::detail::ubrr_u2x(16000000UL, 4800, ubrr));
   EXPECT_EQ(ubrr, 416);  // the EM-406a GPS
   ASSERT_TRUE(hal::detail::ubrr_u2x(16000000UL, 57600, ubrr));

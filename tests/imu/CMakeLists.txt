@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 quad_gtest(imu_test
   SOURCES bmp085_compensation_test.cpp drivers_test.cpp imu_test.cpp orientation_test.cpp
   LIBS imu quad_devices hal)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include <gtest/gtest.h>
 
 #include "bmp085.h"
@@ -25,8 +26,8 @@ imu::Bmp085::Calibration datasheet_calibration() {
 TEST(Bmp085Compensation, DatasheetWorkedExample) {
   int32_t t = 0, p = 0;
   ASSERT_TRUE(imu::Bmp085::compensate(datasheet_calibration(), 0, 27898, 23843, t, p));
-  EXPECT_EQ(t, 150);     // 15.0 degC
-  EXPECT_EQ(p, 69964);   // Pa
+  EXPECT_EQ(t, 150);    // 15.0 degC
+  EXPECT_EQ(p, 69964);  // Pa
 }
 
 // Against an independent implementation: the device model's double-precision compensation,

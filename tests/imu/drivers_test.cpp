@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The four drivers against the register-level models on the emulated TWI bus. Expected values
 // are worked by hand from the datasheet scale factors, not taken from the drivers.
 #include <gtest/gtest.h>
@@ -297,8 +298,7 @@ TEST_F(Bmp085Test, StateMachineNeverReadsEarlyAndNeverWaits) {
   EXPECT_NEAR(last_.temperature_c, 22.5, 0.1);
   // oss 3: 25.5 ms + 1 ms margin -> read at the third loop, 30 ms a pressure; a temperature
   // (10 ms) every 25 pressures: 2 s / (30 ms + 10 ms / 25) = 65.8.
-  std::printf("BMP085 oss3: %d pressures in 2 s, longest step %llu us\n", fresh,
-              (unsigned long long)longest);
+  std::printf("BMP085 oss3: %d pressures in 2 s, longest step %llu us\n", fresh, (unsigned long long)longest);
   EXPECT_GE(fresh, 63);
   EXPECT_LE(fresh, 67);
   // A step is one read and one write: UP (3 bytes + 3 addressing) and the next start (3 bytes).

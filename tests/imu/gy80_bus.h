@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // gy80_bus.h - the four chip models on the host HAL's emulated TWI bus, with their time kept on
 // the simulated clock: each bus event first moves the model to the clock's present, so
 // conversions and data rates run on the same time the driver sees.

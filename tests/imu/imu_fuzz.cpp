@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // libFuzzer: the IMU and the estimator fed by the chip models through a bus that corrupts what
 // the fuzzer says: read bytes XORed with fuzz bytes, NACKed addresses, time jumps. Sensor
 // garbage must give errors or held values, never a crash, UB, a hang or a non-finite state.
@@ -90,8 +91,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       est.update_baro(bs);
     }
     const quad::AttitudeState& st = est.state();
-    if (!isfinite(st.roll_rad) || !isfinite(st.pitch_rad) || !isfinite(st.yaw_rad) ||
-        !isfinite(st.altitude_m)) {
+    if (!isfinite(st.roll_rad) || !isfinite(st.pitch_rad) || !isfinite(st.yaw_rad) || !isfinite(st.altitude_m)) {
       abort();
     }
     if (spent < dt_us) hal::fake::clock_advance_us(dt_us - spent);

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The IMU as the loop uses it: one fetch per 10 ms tick on the simulated clock, with sensors
 // vanishing, resetting and the bus sticking. Bus time per fetch is measured on that clock.
 #include <gtest/gtest.h>
@@ -29,8 +30,7 @@ class ImuTest : public testbus::Gy80Bus {
   }
   void TearDown() override {
     EXPECT_LE(max_us_, kWorstFetch_us) << "longest IMU fetch of this test";
-    std::printf("IMU longest fetch in %s: %llu us\n",
-                ::testing::UnitTest::GetInstance()->current_test_info()->name(),
+    std::printf("IMU longest fetch in %s: %llu us\n", ::testing::UnitTest::GetInstance()->current_test_info()->name(),
                 (unsigned long long)max_us_);
   }
   imu::InitReport init(const imu::Config& config = imu::Config()) {
@@ -74,8 +74,7 @@ class ImuTest : public testbus::Gy80Bus {
 TEST_F(ImuTest, InitBringsUpAllFourAndTheyAreRead) {
   uint64_t t0 = testbus::now_us();
   imu::InitReport r = init();
-  std::printf("IMU init (recovery + four chips) at 400 kHz: %llu us\n",
-              (unsigned long long)(testbus::now_us() - t0));
+  std::printf("IMU init (recovery + four chips) at 400 kHz: %llu us\n", (unsigned long long)(testbus::now_us() - t0));
   EXPECT_TRUE(r.all_ok());
   EXPECT_EQ(imu_.healthy(), kAll);
   ticks(10);
@@ -128,8 +127,8 @@ TEST_F(ImuTest, ScheduleAndBusTimePerFetch) {
               (unsigned long long)longest_baro);
   std::printf("IMU fresh in %d fetches: accel %d, gyro %d, mag %d, baro %d\n", n, accel, gyro, mag, baro);
   EXPECT_EQ(accel, n);
-  EXPECT_EQ(gyro, n);  // 200 Hz output data rate: always something new at 100 Hz
-  EXPECT_EQ(mag, n / 2 - 1);  // the first compass fetch precedes its first measurement (27 ms)
+  EXPECT_EQ(gyro, n);          // 200 Hz output data rate: always something new at 100 Hz
+  EXPECT_EQ(mag, n / 2 - 1);   // the first compass fetch precedes its first measurement (27 ms)
   EXPECT_GE(baro, n / 4 - 3);  // oss 3 on the odd loops: one pressure every 40 ms
   EXPECT_LE(longest, 750u);
   const imu::Health& h = imu_.health(imu::kAccel);
@@ -212,12 +211,12 @@ TEST_F(ImuTest, AccelerometerPulledOffMidFlightAndPluggedBackIn) {
   uint64_t longest = 0;
   for (int i = 0; i < 3; ++i) {
     longest = std::max(longest, tick());
-    EXPECT_TRUE(imu_.fresh() & quad::kSensorGyro);   // the gyro never misses a beat
+    EXPECT_TRUE(imu_.fresh() & quad::kSensorGyro);  // the gyro never misses a beat
     EXPECT_FALSE(imu_.fresh() & quad::kSensorAccel);
   }
   EXPECT_FALSE(imu_.healthy() & quad::kSensorAccel);  // three NACKs in a row
   EXPECT_EQ(imu_.health(imu::kAccel).nacks, 3);
-  EXPECT_EQ(imu_.recoveries(), 1);  // (the one in init is not counted)
+  EXPECT_EQ(imu_.recoveries(), 1);          // (the one in init is not counted)
   longest = std::max(longest, ticks(200));  // re-probed (and NACKed) every 0.5 s
   EXPECT_FALSE(imu_.healthy() & quad::kSensorAccel);
   std::printf("IMU fetch with the accelerometer gone: max %llu us\n", (unsigned long long)longest);
@@ -295,9 +294,9 @@ TEST_F(ImuTest, ShortedBusNeverStallsTheLoop) {
   ASSERT_TRUE(init().all_ok());
   ticks(10);
   hal::fake::i2c_set_bus_stuck(true, true);  // recovery cannot free it
-  uint64_t longest = ticks(500);               // five seconds
-  std::printf("IMU fetch with the bus shorted: max %llu us, %u recoveries in 5 s\n",
-              (unsigned long long)longest, imu_.recoveries());
+  uint64_t longest = ticks(500);             // five seconds
+  std::printf("IMU fetch with the bus shorted: max %llu us, %u recoveries in 5 s\n", (unsigned long long)longest,
+              imu_.recoveries());
   EXPECT_LE(longest, 600u);
   EXPECT_EQ(imu_.healthy(), 0);
   EXPECT_LE(imu_.recoveries(), 52);  // rate-limited: at most one per 100 ms

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # libs/logger against the bus-level SD card model (tools/devices) on images made by dosfstools,
 # checked with fsck.vfat and mtools and read back with quad-log's reader.
 find_program(QUAD_MKFS_VFAT mkfs.vfat PATHS /usr/sbin /sbin REQUIRED)

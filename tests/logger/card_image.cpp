@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "card_image.h"
 
 #include <unistd.h>
@@ -113,12 +114,14 @@ std::string filled_file(const std::string& name, size_t bytes) {
   std::string path = temp_dir() + "/" + name;
   std::ofstream f(path, std::ios::binary);
   std::string chunk(4096, 'x');
-  for (size_t n = 0; n < bytes; n += chunk.size()) f.write(chunk.data(), (std::streamsize)std::min(chunk.size(), bytes - n));
+  for (size_t n = 0; n < bytes; n += chunk.size())
+    f.write(chunk.data(), (std::streamsize)std::min(chunk.size(), bytes - n));
   return path;
 }
 void mcopy_paths(const Image& image, const std::string& paths) {
   std::string out;
-  if (run("MTOOLS_SKIP_CHECK=1 " + std::string(QUAD_MCOPY) + " -i " + image.mtools_target + " " + paths + " ::", &out) != 0) {
+  if (run("MTOOLS_SKIP_CHECK=1 " + std::string(QUAD_MCOPY) + " -i " + image.mtools_target + " " + paths + " ::",
+          &out) != 0) {
     throw std::runtime_error("mcopy failed: " + out);
   }
 }

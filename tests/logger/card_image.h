@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // card_image.h - card images for the logger tests: made by mkfs.vfat, checked by fsck.vfat -n,
 // files put in and taken out with mtools, in a temporary directory per test process.
 #pragma once
@@ -24,6 +25,6 @@ void mcopy_in(const Image& image, const std::string& name, size_t bytes);
 // Files NAME0..NAME<count-1>.DAT of `bytes` each, in one mcopy call.
 void mcopy_in_many(const Image& image, const std::string& stem, int count, size_t bytes);
 void mdel(const Image& image, const std::string& names);  // one or more, space separated
-uint64_t free_bytes(const Image& image);                   // as mdir reports it
+uint64_t free_bytes(const Image& image);                  // as mdir reports it
 
 }  // namespace test_support

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The script events carry the programme item (kind, axis, index), so a reader can name each
 // segment of a flight without the ROW columns.
 #include <gtest/gtest.h>

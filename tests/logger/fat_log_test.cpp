@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The whole writer (driver, FAT, ring, stream) against the card model on mkfs.vfat images; the
 // result checked by fsck.vfat -n, taken out with mcopy and read back by quad-log's reader.
 #include <gtest/gtest.h>
@@ -317,7 +318,7 @@ TEST(FlightLog, OpenPastItsBudgetInTheFatScanLeavesTheCardUntouched) {
     EXPECT_EQ(f.log.sd_error(), logger::SdError::kNone);
     EXPECT_GT(f.log.open_us(), 100000u);
     EXPECT_LE(f.log.open_us(), 100000u + 2000u);  // stops at the next FAT sector
-    f.fly(10);  // the loop goes on, rows counted as dropped
+    f.fly(10);                                    // the loop goes on, rows counted as dropped
     EXPECT_EQ(f.log.counters().rows_dropped, 10u);
     EXPECT_EQ(f.max_step_bytes, 0u);
   }

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // FreeRunSearch, the FAT scan of create_contiguous, on FAT sectors built in memory: cluster
 // numbers past 65,535 (where a 16-bit index or count on the AVR would wrap), FAT32's reserved
 // top bits, runs across sector boundaries, the first run that fits against a longer later one.
@@ -43,8 +44,8 @@ struct Fat {
 };
 
 TEST(FatFreeRun, Fat32RunPastCluster65535AcrossSectors) {
-  Fat fat(true, 600, 0x0FFFFFFF);     // 76,800 entries
-  fat.free_range(70000, 700);         // sectors 546..552
+  Fat fat(true, 600, 0x0FFFFFFF);  // 76,800 entries
+  fat.free_range(70000, 700);      // sectors 546..552
   FreeRunSearch s = fat.search(100000, fat.entries());
   EXPECT_FALSE(s.done());
   EXPECT_EQ(s.best_start, 70000u);
@@ -80,9 +81,9 @@ TEST(FatFreeRun, Fat32ReservedBitsDoNotMakeAnEntryUsedButBit16Does) {
 
 TEST(FatFreeRun, Fat16RunAcrossASectorAndClustersZeroAndOneSkipped) {
   Fat fat(false, 8, 0xFFFF);
-  fat.free_range(0, 2);      // entries 0 and 1 are not clusters
+  fat.free_range(0, 2);  // entries 0 and 1 are not clusters
   fat.free_range(2, 3);
-  fat.free_range(250, 20);   // sector 0's tail, sector 1's head
+  fat.free_range(250, 20);  // sector 0's tail, sector 1's head
   fat.set(600, 0);
   FreeRunSearch s = fat.search(1000, fat.entries());
   EXPECT_EQ(s.best_start, 250u);

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // quad-log end to end: a card image logged by the real writer, then every subcommand, and bad
 // input (one line on stderr, the documented exit status, no partial output left behind).
 #include <gtest/gtest.h>
@@ -85,7 +86,7 @@ TEST(QuadLog, ExtractInfoCsvPlot) {
   EXPECT_EQ(header, "t_s,roll_rad");
   EXPECT_NE(first.find(",0"), std::string::npos) << first;
   ASSERT_EQ(run(quad_log() + " csv " + bin + " --columns roll_rad", &out), 0);
-  EXPECT_EQ(lines(out), 303);  // 2 comment lines, the header, 300 rows
+  EXPECT_EQ(lines(out), 303);                           // 2 comment lines, the header, 300 rows
   EXPECT_NE(out.find("\n0.299\n"), std::string::npos);  // row 299: 2990 x 1e-4 rad
   ASSERT_EQ(run(quad_log() + " csv " + bin + " --type EVENT", &out), 0);
   EXPECT_NE(out.find("t_s,event,a,b"), std::string::npos) << out;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The SD driver (libs/logger/sd_spi_card) against the bus-level card model.
 #include <gtest/gtest.h>
 

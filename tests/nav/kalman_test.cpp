@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // nav::GpsKalman: against a textbook matrix Kalman filter (Eigen, double), and on a simulated
 // flight with the EM-406a's 5 m noise.
 #include <gtest/gtest.h>
@@ -42,7 +43,7 @@ TEST(GpsKalman, MatchesTheMatrixFormStepByStep) {
   cfg.velocity_sigma_m_s = 0.4f;
   cfg.accel_sigma_m_s2 = 0.8f;
   cfg.initial_velocity_sigma_m_s = 3.0f;
-  cfg.gate_sigmas = 0.0f;   // no gating: compare the plain filter
+  cfg.gate_sigmas = 0.0f;  // no gating: compare the plain filter
   nav::GpsKalman kf(cfg);
   ReferenceKf rn, re;
   for (ReferenceKf* r : {&rn, &re}) {
@@ -93,8 +94,8 @@ Track truth_at(double t) {
   Track s = {};
   if (t < 300.0) {
     const double w = 2.0 / 60.0, a = w * t;
-    s = {60.0 * std::sin(a), 60.0 * (1.0 - std::cos(a)), 2.0 * std::cos(a), 2.0 * std::sin(a),
-         -2.0 * w * std::sin(a), 2.0 * w * std::cos(a)};
+    s = {60.0 * std::sin(a), 60.0 * (1.0 - std::cos(a)), 2.0 * std::cos(a),
+         2.0 * std::sin(a),  -2.0 * w * std::sin(a),     2.0 * w * std::cos(a)};
   } else if (t < 450.0) {
     const Track c = truth_at(299.999);
     s = {c.n, c.e + 3.0 * (t - 300.0), 0, 3.0, 0, 0};
@@ -109,7 +110,7 @@ struct Rms {
   double raw, filtered, velocity;
 };
 Rms fly(bool use_accelerometer, unsigned seed) {
-  nav::KalmanConfig cfg;   // 5 m measurement noise: the default
+  nav::KalmanConfig cfg;  // 5 m measurement noise: the default
   if (use_accelerometer) cfg.accel_sigma_m_s2 = 0.3f;
   nav::GpsKalman kf(cfg);
   std::mt19937 rng(seed);
@@ -136,10 +137,11 @@ Rms fly(bool use_accelerometer, unsigned seed) {
     if (k % 100 == 0) {
       const double zn = s.n + gps_noise(rng), ze = s.e + gps_noise(rng);
       kf.update_position((float)zn, (float)ze);
-      if (t >= 30.0) {   // after the filter settles
+      if (t >= 30.0) {  // after the filter settles
         sum_raw += (zn - s.n) * (zn - s.n) + (ze - s.e) * (ze - s.e);
         sum_filtered += (kf.north_m() - s.n) * (kf.north_m() - s.n) + (kf.east_m() - s.e) * (kf.east_m() - s.e);
-        sum_velocity += (kf.north_m_s() - s.vn) * (kf.north_m_s() - s.vn) + (kf.east_m_s() - s.ve) * (kf.east_m_s() - s.ve);
+        sum_velocity +=
+            (kf.north_m_s() - s.vn) * (kf.north_m_s() - s.vn) + (kf.east_m_s() - s.ve) * (kf.east_m_s() - s.ve);
         ++n;
       }
     }
@@ -151,10 +153,11 @@ TEST(GpsKalman, ReducesRmsPositionErrorOnASimulatedFlight) {
   for (unsigned seed : {1u, 2u, 3u}) {
     const Rms cv = fly(false, seed);
     const Rms ins = fly(true, seed);
-    printf("seed %u: horizontal RMS error raw GPS %.2f m, constant-velocity KF %.2f m (velocity %.2f m/s), "
-           "with accelerometer input %.2f m (velocity %.2f m/s)\n",
-           seed, cv.raw, cv.filtered, cv.velocity, ins.filtered, ins.velocity);
-    EXPECT_NEAR(cv.raw, 5.0 * std::sqrt(2.0), 0.6);   // the simulation's own noise level
+    printf(
+        "seed %u: horizontal RMS error raw GPS %.2f m, constant-velocity KF %.2f m (velocity %.2f m/s), "
+        "with accelerometer input %.2f m (velocity %.2f m/s)\n",
+        seed, cv.raw, cv.filtered, cv.velocity, ins.filtered, ins.velocity);
+    EXPECT_NEAR(cv.raw, 5.0 * std::sqrt(2.0), 0.6);  // the simulation's own noise level
     EXPECT_LT(cv.filtered, 0.75 * cv.raw);
     EXPECT_LT(ins.filtered, cv.filtered);
   }
@@ -186,20 +189,20 @@ TEST(GpsKalman, GatesAJumpAndRestartsAfterARunOfThem) {
   EXPECT_EQ(kf.update_position(300.0f, 40.0f), Result::kRestarted);
   EXPECT_FLOAT_EQ(kf.north_m(), 300.0f);
   EXPECT_FLOAT_EQ(kf.east_m(), 40.0f);
-  EXPECT_EQ(kf.total_rejections(), 4);   // the 1.8 km jump and the three of the displacement
+  EXPECT_EQ(kf.total_rejections(), 4);  // the 1.8 km jump and the three of the displacement
 }
 
 TEST(GpsKalman, GarbageInputLeavesTheStateAlone) {
   nav::GpsKalman kf;
   EXPECT_EQ(kf.update_position(NAN, 0.0f), Result::kRejected);
   EXPECT_FALSE(kf.initialized());
-  EXPECT_EQ(kf.update_velocity(1.0f, 1.0f), Result::kRejected);   // not initialized
+  EXPECT_EQ(kf.update_velocity(1.0f, 1.0f), Result::kRejected);  // not initialized
   kf.update_position(1.0f, 2.0f);
   kf.predict(NAN);
   kf.predict(-1.0f);
   kf.predict(100.0f);
-  EXPECT_FLOAT_EQ(kf.position_variance_m2(), 25.0f);   // none of those predicted
-  kf.predict(0.1f, INFINITY, 0.0f);   // a bad acceleration counts as none
+  EXPECT_FLOAT_EQ(kf.position_variance_m2(), 25.0f);  // none of those predicted
+  kf.predict(0.1f, INFINITY, 0.0f);                   // a bad acceleration counts as none
   EXPECT_TRUE(std::isfinite(kf.north_m()));
   EXPECT_EQ(kf.update_position(INFINITY, 0.0f), Result::kRejected);
   EXPECT_EQ(kf.update_velocity(NAN, 0.0f), Result::kRejected);
@@ -218,7 +221,7 @@ TEST(GpsKalman, VariancesGrowWithoutFixesSoTheGateOpens) {
   }
   const float settled = kf.position_variance_m2();
   EXPECT_LT(settled, 25.0f);
-  for (int i = 0; i < 3000; ++i) kf.predict(0.01f);   // 30 s without a fix
+  for (int i = 0; i < 3000; ++i) kf.predict(0.01f);  // 30 s without a fix
   EXPECT_GT(kf.position_variance_m2(), 50.0f * settled);
   // 100 m after 30 s blind is inside the gate now: accepted, no restart needed.
   EXPECT_EQ(kf.update_position(100.0f, 0.0f), Result::kAccepted);

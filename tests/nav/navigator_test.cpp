@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // nav::Navigator on a point-mass quadcopter: the attitude loop as a first-order lag on the roll
 // and pitch setpoints, thrust balancing gravity, linear drag, yaw integrating the yaw-rate demand.
 #include <gtest/gtest.h>
@@ -19,7 +20,7 @@ constexpr double kPiD = 3.14159265358979323846;
 struct PointMass {
   double n = 0, e = 0, vn = 0, ve = 0;
   double yaw = 0, roll = 0, pitch = 0;
-  double tau_s = 0.2;           // attitude loop time constant
+  double tau_s = 0.2;  // attitude loop time constant
   double drag_1_s = 0.3;
   double wind_n = 0, wind_e = 0;  // a steady push, m/s^2
   void step(const nav::NavOutput& out, double dt) {
@@ -36,12 +37,10 @@ struct PointMass {
     n += vn * dt;
     e += ve * dt;
   }
-  nav::NavInput input() const {
-    return {(float)n, (float)e, (float)vn, (float)ve, (float)yaw, true};
-  }
+  nav::NavInput input() const { return {(float)n, (float)e, (float)vn, (float)ve, (float)yaw, true}; }
 };
 
-gps::Location origin() { return {415749702, -937505586}; }   // the Trimble capture's site
+gps::Location origin() { return {415749702, -937505586}; }  // the Trimble capture's site
 
 struct Flight {
   gps::LocalFrame frame;
@@ -55,26 +54,26 @@ struct Flight {
 
 TEST(Navigator, SetpointSignsFollowTheBodyFrame) {
   nav::Navigator navigator;
-  navigator.hold(10.0f, 0.0f, 5.0f);   // 10 m north
-  nav::NavInput in = {0, 0, 0, 0, 0, true};   // at rest, facing north
+  navigator.hold(10.0f, 0.0f, 5.0f);         // 10 m north
+  nav::NavInput in = {0, 0, 0, 0, 0, true};  // at rest, facing north
   nav::NavOutput out = navigator.update(in, 0.01f);
   EXPECT_TRUE(out.steering);
-  EXPECT_LT(out.pitch_rad, -0.01f);   // nose down to go forward
+  EXPECT_LT(out.pitch_rad, -0.01f);  // nose down to go forward
   EXPECT_NEAR(out.roll_rad, 0.0f, 1e-6);
   EXPECT_NEAR(out.distance_m, 10.0f, 1e-4);
   EXPECT_NEAR(out.bearing_rad, 0.0f, 1e-6);
-  EXPECT_EQ(out.yaw_rate_rad_s, 0.0f);   // holding: no turning
+  EXPECT_EQ(out.yaw_rate_rad_s, 0.0f);  // holding: no turning
   EXPECT_EQ(out.target_alt_m, 5.0f);
-  in.heading_rad = (float)(kPiD / 2);   // facing east, target to the left
+  in.heading_rad = (float)(kPiD / 2);  // facing east, target to the left
   out = navigator.update(in, 0.01f);
-  EXPECT_LT(out.roll_rad, -0.01f);   // left side down
+  EXPECT_LT(out.roll_rad, -0.01f);  // left side down
   EXPECT_NEAR(out.pitch_rad, 0.0f, 1e-3);
   EXPECT_NEAR(out.heading_error_rad, -kPiD / 2, 1e-5);
-  navigator.hold(0.0f, 10.0f, 5.0f);   // 10 m east, facing north: right side down
+  navigator.hold(0.0f, 10.0f, 5.0f);  // 10 m east, facing north: right side down
   in.heading_rad = 0;
   out = navigator.update(in, 0.01f);
   EXPECT_GT(out.roll_rad, 0.01f);
-  navigator.hold(-10.0f, 0.0f, 5.0f);   // behind: nose up
+  navigator.hold(-10.0f, 0.0f, 5.0f);  // behind: nose up
   out = navigator.update(in, 0.01f);
   EXPECT_GT(out.pitch_rad, 0.01f);
   quad::Setpoints sp = {0.1f, 0.1f, 0.1f, 0.55f};
@@ -82,12 +81,12 @@ TEST(Navigator, SetpointSignsFollowTheBodyFrame) {
   nav::apply(out, sp);
   EXPECT_EQ(sp.pitch_rad, out.pitch_rad);
   EXPECT_EQ(sp.pitch_mode, quad::AxisMode::kAngle);
-  EXPECT_EQ(sp.collective, 0.55f);   // the navigator does not touch the collective
+  EXPECT_EQ(sp.collective, 0.55f);  // the navigator does not touch the collective
 }
 
 TEST(Navigator, SpeedDemandIsContinuousAndLimited) {
   const float gain = 0.5f, accel = 1.5f, vmax = 3.0f;
-  const float linear_m = accel / (gain * gain);   // 6 m
+  const float linear_m = accel / (gain * gain);  // 6 m
   EXPECT_FLOAT_EQ(nav::speed_demand_m_s(2.0f, gain, accel, vmax), 1.0f);
   EXPECT_NEAR(nav::speed_demand_m_s(linear_m - 1e-3f, gain, accel, vmax),
               nav::speed_demand_m_s(linear_m + 1e-3f, gain, accel, vmax), 1e-3);
@@ -102,7 +101,7 @@ TEST(Navigator, WrapPi) {
   EXPECT_NEAR(nav::wrap_pi(3.5f), 3.5 - 2 * kPiD, 1e-6);
   EXPECT_NEAR(nav::wrap_pi(-3.5f), -3.5 + 2 * kPiD, 1e-6);
   EXPECT_NEAR(nav::wrap_pi((float)kPiD), kPiD, 1e-6);
-  EXPECT_NEAR(nav::wrap_pi((float)-kPiD), kPiD, 1e-6);   // (-pi, pi]
+  EXPECT_NEAR(nav::wrap_pi((float)-kPiD), kPiD, 1e-6);  // (-pi, pi]
   EXPECT_NEAR(nav::wrap_pi(20.0f), 20.0 - 6 * kPiD, 1e-5);
   EXPECT_EQ(nav::wrap_pi(NAN), 0.0f);
   EXPECT_EQ(nav::wrap_pi(0.25f), 0.25f);
@@ -110,10 +109,10 @@ TEST(Navigator, WrapPi) {
 
 TEST(Navigator, HeadingErrorUsesTheDeclination) {
   nav::NavConfig cfg;
-  cfg.declination_rad = 0.2f;   // 11.5 deg east: true = magnetic + 0.2
+  cfg.declination_rad = 0.2f;  // 11.5 deg east: true = magnetic + 0.2
   nav::Navigator navigator(cfg);
-  navigator.hold(0.0f, 100.0f, 0.0f);   // due east (true bearing pi/2)
-  nav::NavInput in = {0, 0, 0, 0, (float)(kPiD / 2 - 0.2), true};   // compass reads 90 - 11.5 deg
+  navigator.hold(0.0f, 100.0f, 0.0f);                              // due east (true bearing pi/2)
+  nav::NavInput in = {0, 0, 0, 0, (float)(kPiD / 2 - 0.2), true};  // compass reads 90 - 11.5 deg
   EXPECT_NEAR(navigator.update(in, 0.01f).heading_error_rad, 0.0, 1e-5);
 }
 
@@ -127,7 +126,7 @@ TEST(Navigator, ReachesAndSequencesWaypointsOnAPointMass) {
   nav::Navigator navigator;
   ASSERT_TRUE(navigator.start_mission(f.mission, f.frame));
   PointMass q;
-  q.yaw = 1.0;   // not facing the first waypoint
+  q.yaw = 1.0;  // not facing the first waypoint
   const double dt = 0.01;
   std::vector<double> reached_at;
   std::vector<double> reached_dist;
@@ -143,7 +142,7 @@ TEST(Navigator, ReachesAndSequencesWaypointsOnAPointMass) {
       float wn, we;
       f.frame.to_ne_m(w.position, wn, we);
       reached_dist.push_back(std::hypot(q.n - wn, q.e - we));
-      EXPECT_EQ(out.waypoint, last_wp + 1);   // one at a time, in order
+      EXPECT_EQ(out.waypoint, last_wp + 1);  // one at a time, in order
       last_wp = out.waypoint;
       EXPECT_FLOAT_EQ(out.target_alt_m, f.mission.at(last_wp).alt_m);
     }
@@ -158,10 +157,11 @@ TEST(Navigator, ReachesAndSequencesWaypointsOnAPointMass) {
   }
   ASSERT_EQ(reached_at.size(), 3u) << "sequenced " << reached_at.size() << " of 3 waypoint changes";
   ASSERT_GT(done_at, 0) << "mission never finished";
-  printf("waypoints sequenced at %.1f, %.1f, %.1f s, done at %.1f s; max speed %.2f m/s, max tilt "
-         "%.1f deg, max yaw rate %.1f deg/s, worst mid-leg heading error %.1f deg\n",
-         reached_at[0], reached_at[1], reached_at[2], done_at, max_speed, max_tilt * 180 / kPiD,
-         max_yaw_rate * 180 / kPiD, worst_heading_error_mid_leg * 180 / kPiD);
+  printf(
+      "waypoints sequenced at %.1f, %.1f, %.1f s, done at %.1f s; max speed %.2f m/s, max tilt "
+      "%.1f deg, max yaw rate %.1f deg/s, worst mid-leg heading error %.1f deg\n",
+      reached_at[0], reached_at[1], reached_at[2], done_at, max_speed, max_tilt * 180 / kPiD, max_yaw_rate * 180 / kPiD,
+      worst_heading_error_mid_leg * 180 / kPiD);
   for (size_t i = 0; i < reached_dist.size(); ++i) EXPECT_LE(reached_dist[i], 2.0 + 1e-3) << i;
   // 240 m at no more than 3 m/s takes at least 80 s; the braking and turns add some.
   EXPECT_GT(done_at, 80.0);
@@ -170,7 +170,7 @@ TEST(Navigator, ReachesAndSequencesWaypointsOnAPointMass) {
   EXPECT_LE(max_speed, cfg.max_speed_m_s * 1.1);
   EXPECT_LE(max_tilt, cfg.max_tilt_rad + 1e-6);
   EXPECT_LE(max_yaw_rate, cfg.max_yaw_rate_rad_s + 1e-6);
-  EXPECT_LT(worst_heading_error_mid_leg, 10.0 * kPiD / 180.0);   // the nose points at the waypoint
+  EXPECT_LT(worst_heading_error_mid_leg, 10.0 * kPiD / 180.0);  // the nose points at the waypoint
   // After the last waypoint it holds there.
   EXPECT_EQ(navigator.mode(), nav::Mode::kHold);
   EXPECT_LT(std::hypot(q.n, q.e), 0.5);
@@ -184,7 +184,7 @@ TEST(Navigator, HoldPositionAgainstWind) {
     if (!with_integral) cfg.velocity_integral_1_s2 = 0.0f;
     nav::Navigator navigator(cfg);
     PointMass q;
-    q.wind_e = 0.6;   // about 3.5 deg of tilt to hold against
+    q.wind_e = 0.6;  // about 3.5 deg of tilt to hold against
     navigator.hold(0.0f, 0.0f, 10.0f);
     double worst_late = 0;
     for (int k = 0; k < 60 * 100; ++k) {
@@ -218,7 +218,7 @@ TEST(Navigator, LetsGoWithoutAValidPosition) {
   EXPECT_EQ(out.yaw_rate_rad_s, 0.0f);
   quad::Setpoints sp = {0.1f, 0.2f, 0.3f, 0.5f};
   nav::apply(out, sp);
-  EXPECT_EQ(sp.roll_rad, 0.1f);   // the pilot's setpoints stay
+  EXPECT_EQ(sp.roll_rad, 0.1f);  // the pilot's setpoints stay
   in = {NAN, 0, 0, 0, 0, true};
   EXPECT_FALSE(navigator.update(in, 0.01f).steering);
   in = {0, 0, 0, 0, 0, true};
@@ -233,7 +233,7 @@ TEST(Navigator, MissionRejectsBadWaypointsAndEmptyStarts) {
   nav::Mission m;
   gps::LocalFrame frame;
   nav::Navigator navigator;
-  EXPECT_FALSE(navigator.start_mission(m, frame));   // empty
+  EXPECT_FALSE(navigator.start_mission(m, frame));  // empty
   EXPECT_FALSE(m.add({{910000000, 0}, 10.0f, 2.0f}));
   EXPECT_FALSE(m.add({{0, -1800000001}, 10.0f, 2.0f}));
   EXPECT_FALSE(m.add({{0, 0}, 10.0f, 0.0f}));
@@ -241,8 +241,8 @@ TEST(Navigator, MissionRejectsBadWaypointsAndEmptyStarts) {
   EXPECT_FALSE(m.add({{0, 0}, 10.0f, NAN}));
   EXPECT_EQ(m.count(), 0);
   for (uint8_t i = 0; i < nav::Mission::kMaxWaypoints; ++i) EXPECT_TRUE(m.add({{i, 0}, 1.0f, 1.0f}));
-  EXPECT_FALSE(m.add({{0, 0}, 1.0f, 1.0f}));   // full
-  EXPECT_FALSE(navigator.start_mission(m, frame));   // no origin yet
+  EXPECT_FALSE(m.add({{0, 0}, 1.0f, 1.0f}));        // full
+  EXPECT_FALSE(navigator.start_mission(m, frame));  // no origin yet
   frame.set_origin(origin());
   EXPECT_TRUE(navigator.start_mission(m, frame));
   m.clear();
@@ -264,7 +264,7 @@ double fly_on_noisy_gps(bool accelerometer, double* done_at_s) {
   PointMass q;
   std::mt19937 rng(11);
   std::normal_distribution<double> gps_noise(0.0, 5.0), accel_noise(0.0, 0.3);
-  const double accel_bias = 0.05;   // what is left after the attitude and gravity are removed
+  const double accel_bias = 0.05;  // what is left after the attitude and gravity are removed
   double done_at = -1, sum = 0;
   int n = 0;
   for (int k = 0; k < 250 * 100; ++k) {
@@ -299,11 +299,13 @@ TEST(Navigator, FliesTheMissionOnNoisyGpsThroughTheKalmanFilter) {
   double done_with = 0, done_without = 0;
   const double with_accel = fly_on_noisy_gps(true, &done_with);
   const double gps_only = fly_on_noisy_gps(false, &done_without);
-  printf("5 m GPS noise: with accelerometer input the mission is done at %.1f s and the hold's RMS "
-         "distance from home is %.2f m; constant-velocity filter alone: done at %.1f s, %.2f m "
-         "(raw fixes: 7.07 m RMS)\n", done_with, with_accel, done_without, gps_only);
+  printf(
+      "5 m GPS noise: with accelerometer input the mission is done at %.1f s and the hold's RMS "
+      "distance from home is %.2f m; constant-velocity filter alone: done at %.1f s, %.2f m "
+      "(raw fixes: 7.07 m RMS)\n",
+      done_with, with_accel, done_without, gps_only);
   ASSERT_GT(with_accel, 0) << "mission not finished";
-  EXPECT_LT(with_accel, 5.0);   // better than steering by each raw fix could be
+  EXPECT_LT(with_accel, 5.0);  // better than steering by each raw fix could be
   // The constant-velocity filter lags the vehicle's own manoeuvres (its bandwidth is about
   // (q/R)^(1/4) = 0.45 rad/s), and the default velocity loop (1.5 1/s) is faster than that: feed
   // the filter the earth-frame acceleration, or slow the navigator down.

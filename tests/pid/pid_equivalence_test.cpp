@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Randomized equivalence: the float library against a plain double-precision implementation of
 // the same equations written straight from the continuous-gain form (Ki Ts and Td / Ts inside
 // the step, the direction as a sign on every term), driven through random gains, limits,
@@ -14,7 +15,7 @@ namespace {
 
 struct ReferencePid {
   double kp = 0, ki = 0, td = 0, ts = 0.01, lo = -1, hi = 1, fc = 0;
-  double sign = 1;        // DIRECT +1, REVERSE -1
+  double sign = 1;  // DIRECT +1, REVERSE -1
   bool p_on_m = false, d_flipped = false, hold = false, automatic = true;
   double integral = 0, y_prev = 0, d_f = 0, out = 0;
   bool primed = false;
@@ -126,8 +127,8 @@ TEST(PidEquivalence, MatchesAPlainReferenceOverRandomRuns) {
           dut.set_mode(pid::Mode::kAutomatic);
         }
       }
-      if (u01(rng) < 0.05) sp = (float)(2.0 * u01(rng) - 1.0);   // setpoint steps
-      y = (float)(y + 0.05 * (u01(rng) - 0.5));                  // a wandering measurement
+      if (u01(rng) < 0.05) sp = (float)(2.0 * u01(rng) - 1.0);  // setpoint steps
+      y = (float)(y + 0.05 * (u01(rng) - 0.5));                 // a wandering measurement
       double want = ref.step(sp, y);
       double got = dut.compute((float)sp, (float)y);
       double err = std::fabs(got - want);
@@ -136,8 +137,8 @@ TEST(PidEquivalence, MatchesAPlainReferenceOverRandomRuns) {
       ++compared;
     }
   }
-  std::printf("pid equivalence: %d samples compared, worst |float - double| = %.3g of the output range\n",
-              compared, worst);
+  std::printf("pid equivalence: %d samples compared, worst |float - double| = %.3g of the output range\n", compared,
+              worst);
 }
 
 }  // namespace

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Hand-computed sequences: every expected number below is worked out in the comment beside it
 // from the equations in pid.h, not taken from the implementation.
 #include <gtest/gtest.h>
@@ -87,8 +88,8 @@ TEST(Pid, SampleTimeChangeRescalesKiAndKdWithoutBump) {
   p.compute(1.0f, 0.0f);
   EXPECT_FLOAT_EQ(p.integral(), 0.2f);
   ASSERT_TRUE(p.set_sample_time(0.05f));
-  EXPECT_FLOAT_EQ(p.integral(), 0.2f);            // the sum is untouched
-  EXPECT_FLOAT_EQ(p.compute(1.0f, 0.0f), 0.3f);   // 0.2 + 0.1
+  EXPECT_FLOAT_EQ(p.integral(), 0.2f);           // the sum is untouched
+  EXPECT_FLOAT_EQ(p.compute(1.0f, 0.0f), 0.3f);  // 0.2 + 0.1
   // Input step of 0.01 with setpoint 1.01 (error stays 1): D = -6 * 0.01 = -0.06.
   EXPECT_NEAR(p.compute(1.01f, 0.01f), 0.4f - 0.06f, 1e-6);
   EXPECT_FALSE(p.set_sample_time(0.0f));
@@ -113,10 +114,10 @@ TEST(Pid, ProportionalOnMeasurement) {
   pid::Config c = config(2.0f, 0.0f, 0.0f, 0.1f);
   c.proportional_on = pid::ProportionalOn::kMeasurement;
   pid::Pid p(c);
-  EXPECT_FLOAT_EQ(p.compute(1.0f, 0.0f), 0.0f);    // no P on the error
-  EXPECT_FLOAT_EQ(p.compute(1.0f, 0.5f), -1.0f);   // sum -= 2 * 0.5
-  EXPECT_FLOAT_EQ(p.compute(1.0f, 0.5f), -1.0f);   // no change in input: the sum holds
-  EXPECT_FLOAT_EQ(p.compute(2.0f, 0.5f), -1.0f);   // setpoint step: no proportional kick either
+  EXPECT_FLOAT_EQ(p.compute(1.0f, 0.0f), 0.0f);   // no P on the error
+  EXPECT_FLOAT_EQ(p.compute(1.0f, 0.5f), -1.0f);  // sum -= 2 * 0.5
+  EXPECT_FLOAT_EQ(p.compute(1.0f, 0.5f), -1.0f);  // no change in input: the sum holds
+  EXPECT_FLOAT_EQ(p.compute(2.0f, 0.5f), -1.0f);  // setpoint step: no proportional kick either
 }
 
 TEST(Pid, IntegralHoldBeforeTakeOff) {

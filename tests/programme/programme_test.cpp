@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include <gtest/gtest.h>
 
 #include "programme.h"
@@ -49,7 +50,7 @@ TEST(Programme, FlipOffAbortsAndTheNextFlipRunsTheNextItem) {
   programme::Decision d = p.update(Edge::kOff, true, r.active());
   EXPECT_EQ(d.action, Action::kStop);
   EXPECT_EQ(d.item, 0);  // names the item it stops
-  r.left = 0;  // the caller stopped it
+  r.left = 0;            // the caller stopped it
   EXPECT_FALSE(p.running());
   EXPECT_EQ(p.completed(), 0);  // aborted, not done
   d = p.update(Edge::kOn, true, r.active());
@@ -91,10 +92,10 @@ TEST(Programme, AnItemThatCannotStartCountsAsDone) {
 TEST(Programme, ADoneMissionIsStoppedByTheFlipOffAndNotRunAgain) {
   Programme p(2);
   ASSERT_EQ(p.update(Edge::kOn, true, false).item, 0);
-  EXPECT_EQ(p.update(Edge::kNone, true, true).action, Action::kNone);  // flying the waypoints
+  EXPECT_EQ(p.update(Edge::kNone, true, true).action, Action::kNone);   // flying the waypoints
   EXPECT_EQ(p.update(Edge::kNone, true, false).action, Action::kNone);  // last one reached: holding
   EXPECT_EQ(p.completed(), 1);
-  EXPECT_EQ(p.update(Edge::kOff, true, false).action, Action::kStop);   // the hold ends
+  EXPECT_EQ(p.update(Edge::kOff, true, false).action, Action::kStop);  // the hold ends
   EXPECT_EQ(p.update(Edge::kOn, true, false).item, 1);
 }
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include <gtest/gtest.h>
 
 #include "receiver.h"
@@ -54,7 +55,7 @@ TEST(Receiver, OutOfRangePulsesAreRejectedAndTheLastGoodValueHeld) {
   r.update();
   r.advance_ms(22);
   r.frame(1200, 2500, 1500, 1500);  // roll glitches to 2500 us
-  r.pulse(2, 850);                   // and pitch to 850 us
+  r.pulse(2, 850);                  // and pitch to 850 us
   r.update();
   EXPECT_EQ(r.rx.pulses().pulse_us[1], 1500);
   EXPECT_EQ(r.rx.pulses().pulse_us[2], 1500);
@@ -132,7 +133,6 @@ TEST(Receiver, PulsesOlderThanTheHoldAtStartAreIgnored) {
   r.update();
   EXPECT_TRUE(r.rx.link_ok());
 }
-
 
 using receiver::Switch;
 using Event = receiver::Switch::Event;
@@ -232,7 +232,7 @@ TEST(KillSwitch, ArmsOnlyOnAKillToRunChangeSeenWithTheLinkUp) {
   EXPECT_FALSE(c.frame(1900, true).arm_request);   // so this arms nothing
   EXPECT_FALSE(c.frame(1100, true).arm_request);   // kill seen with the link
   EXPECT_TRUE(c.frame(1900, true).arm_request);
-  EXPECT_FALSE(c.frame(1900, true).arm_request);   // once
+  EXPECT_FALSE(c.frame(1900, true).arm_request);  // once
 }
 
 TEST(KillSwitch, ALostChannelIsNoKillAndForgetsTheKillItSaw) {

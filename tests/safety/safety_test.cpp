@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include <gtest/gtest.h>
 
 #include <string>
@@ -312,7 +313,7 @@ TEST(Supervisor, ALatchingCauseDuringTheHoldTakesOver) {
   s.update(lost | safety::kBatteryCritical, 0.0f, kDt);
   EXPECT_EQ(s.state(), State::kFailsafeDescend);
   EXPECT_EQ(s.failsafe_reason(), safety::Reason::kBatteryCritical);
-  EXPECT_EQ(s.failsafes(), 1);  // one failsafe, not two
+  EXPECT_EQ(s.failsafes(), 1);                      // one failsafe, not two
   run(s, kFlying | safety::kBatteryCritical, 100);  // the link back does not end it
   EXPECT_EQ(s.state(), State::kFailsafeDescend);
 }
@@ -378,8 +379,8 @@ TEST(Supervisor, ARestoreHoldsLevelUntilTheLinkIsHeardThenThePilotFlies) {
   s.restore_armed(0.6f);
   EXPECT_EQ(s.state(), State::kArmed);
   EXPECT_EQ(s.last_reason(), safety::Reason::kWatchdogRestore);
-  const uint32_t nothing_yet = kGood & ~(safety::kRcLinkOk | safety::kKillChannelOk | safety::kGyroCalibrated |
-                                         safety::kBootSettled);
+  const uint32_t nothing_yet =
+      kGood & ~(safety::kRcLinkOk | safety::kKillChannelOk | safety::kGyroCalibrated | safety::kBootSettled);
   run(s, nothing_yet, 5, 0.0f);  // 50 ms: the receiver not heard yet
   EXPECT_EQ(s.state(), State::kArmed);
   quad::Setpoints sp = s.apply({0.3f, 0.2f, 0.1f, 0.0f});
@@ -472,8 +473,8 @@ TEST(ResetRecord, ResumesArmedOnlyAfterAWatchdogResetInFlight) {
 TEST(Conditions, FromMeasuredValues) {
   const float deg = 3.14159265f / 180.0f;
   const safety::Limits limits = safety::make_limits(0.05f, 25 * deg, 60 * deg, 4000);
-  safety::Observations o = {true, true, false, true, 0.0f, true, 0, 0, 0x0F, true, 5000, true, true, true, false,
-                            true, true, false};
+  safety::Observations o = {true, true, false, true, 0.0f, true,  0,    0,    0x0F,
+                            true, 5000, true,  true, true, false, true, true, false};
   EXPECT_EQ(safety::conditions(o, limits), kGood | safety::kArmRequest);
   o.collective = 0.06f;
   o.roll_rad = 30 * deg;
@@ -485,7 +486,7 @@ TEST(Conditions, FromMeasuredValues) {
   o.kill_channel_ok = false;
   uint32_t c = safety::conditions(o, limits);
   EXPECT_EQ(safety::arming_blockers(c), safety::kThrottleLow | safety::kAttitudeLevel | safety::kImuHealthy |
-                                             safety::kBootSettled | safety::kBatteryOk | safety::kKillChannelOk);
+                                            safety::kBootSettled | safety::kBatteryOk | safety::kKillChannelOk);
   EXPECT_TRUE(c & safety::kKillSwitchOn);
   EXPECT_TRUE(c & safety::kBatteryCritical);
   EXPECT_FALSE(c & safety::kTumbleTilt);
@@ -501,11 +502,10 @@ TEST(Conditions, FromMeasuredValues) {
 TEST(Conditions, NotCalibratedAndCalibratingRefuseArming) {
   const float deg = 3.14159265f / 180.0f;
   const safety::Limits limits = safety::make_limits(0.05f, 25 * deg, 60 * deg, 4000);
-  safety::Observations o = {true, true, false, true, 0.0f, true, 0, 0, 0x0F, true, 5000, true, true, true, false,
-                            false, false, true};
+  safety::Observations o = {true, true, false, true, 0.0f, true,  0,     0,     0x0F,
+                            true, 5000, true,  true, true, false, false, false, true};
   const uint32_t c = safety::conditions(o, limits);
-  EXPECT_EQ(safety::arming_blockers(c),
-            safety::kAccelCalibrated | safety::kEscCalibrated | safety::kNotCalibrating);
+  EXPECT_EQ(safety::arming_blockers(c), safety::kAccelCalibrated | safety::kEscCalibrated | safety::kNotCalibrating);
   EXPECT_STREQ(safety::refusal_name(safety::kAccelCalibrated), "accel-not-calibrated");
   EXPECT_STREQ(safety::refusal_name(safety::kEscCalibrated), "esc-not-calibrated");
   EXPECT_STREQ(safety::refusal_name(safety::kNotCalibrating), "calibrating");
@@ -537,7 +537,7 @@ TEST(ResetRecord, RefreshedEveryIterationAndRecalledAfterAWatchdogReset) {
   EXPECT_FALSE(r.flying);
   safety::Recall b = safety::recall(r, hal::system::kResetWatchdog);
   EXPECT_FALSE(b.resume);
-  EXPECT_EQ(b.watchdog_recoveries, 1);  // kept, not counted
+  EXPECT_EQ(b.watchdog_recoveries, 1);         // kept, not counted
   EXPECT_FLOAT_EQ(b.gyro_bias_rad_s.x, 0.0f);  // not resuming: calibrate
   safety::ResetRecord garbage;
   memset(&garbage, 0xA5, sizeof garbage);

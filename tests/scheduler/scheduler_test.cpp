@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include <gtest/gtest.h>
 
 #include <string>
@@ -12,9 +13,18 @@ uint32_t g_now = 0;
 uint32_t fake_clock() { return g_now; }
 std::vector<std::string> g_log;
 
-void fast_task() { g_log.push_back("fast"); g_now += 200; }       // 100 us
-void slow_task() { g_log.push_back("slow"); g_now += 6000; }      // 3000 us
-void tenth_task() { g_log.push_back("tenth"); g_now += 20; }
+void fast_task() {
+  g_log.push_back("fast");
+  g_now += 200;
+}  // 100 us
+void slow_task() {
+  g_log.push_back("slow");
+  g_now += 6000;
+}  // 3000 us
+void tenth_task() {
+  g_log.push_back("tenth");
+  g_now += 20;
+}
 
 class SchedulerTest : public ::testing::Test {
  protected:

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -73,8 +74,8 @@ TEST(StickMapping, MonotonicAndContinuousAcrossTheWholeStick) {
 
 TEST(StickMapping, CalibrationEndpointsCentreAndReversal) {
   stick_mapping::Config c;
-  c.roll = {1100, 1520, 1900, 10, false};   // an off-centre transmitter
-  c.pitch = {1100, 1500, 1900, 10, true};   // reversed elevator
+  c.roll = {1100, 1520, 1900, 10, false};  // an off-centre transmitter
+  c.pitch = {1100, 1500, 1900, 10, true};  // reversed elevator
   c.throttle = {1100, 0, 1900, 20, false};
   stick_mapping::StickMapping m;
   ASSERT_TRUE(m.configure(c));

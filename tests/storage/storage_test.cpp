@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The EEPROM record store on the host HAL's EEPROM (a byte array the tests corrupt).
 #include <gtest/gtest.h>
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 quad_gtest(telemetry_test SOURCES telemetry_test.cpp streams_test.cpp LIBS telemetry)
 
 # Random, corrupted and torn streams seeded with real frames (fuzz_corpus/): no crash, hang or

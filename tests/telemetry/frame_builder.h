@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // frame_builder.h - MAVLink frames built independently of libs/telemetry's framing, for its tests:
 // a bitwise CRC-16/MCRF4XX (reflected polynomial 0x8408) rather than the library's byte-wise one.
 #pragma once
@@ -30,8 +31,8 @@ inline std::vector<uint8_t> build_frame(const FrameSpec& s, const std::vector<ui
   if (s.version == 1) {
     f = {0xFE, (uint8_t)payload.size(), s.seq, s.sysid, s.compid, (uint8_t)s.id};
   } else {
-    f = {0xFD, (uint8_t)payload.size(), s.incompat, 0, s.seq, s.sysid, s.compid,
-         (uint8_t)s.id, (uint8_t)(s.id >> 8), (uint8_t)(s.id >> 16)};
+    f = {0xFD,          (uint8_t)payload.size(), s.incompat,           0, s.seq, s.sysid, s.compid,
+         (uint8_t)s.id, (uint8_t)(s.id >> 8),    (uint8_t)(s.id >> 16)};
   }
   f.insert(f.end(), payload.begin(), payload.end());
   uint16_t crc = reference_crc(f.data() + 1, f.size() - 1);

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // libFuzzer target for telemetry::Parser (ctest: fuzz.mavlink_parser_fuzz, seeds in fuzz_corpus/).
 //
 // Besides the sanitizers (no crash, overflow, UB, hang) it checks each frame the parser hands out

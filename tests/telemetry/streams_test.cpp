@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // libs/telemetry streams: periods from the byte budget, and the scheduler over a simulated link
 // whose transmit ring drains at the baud rate.
 #include <gtest/gtest.h>
@@ -21,10 +22,10 @@ constexpr uint8_t kCount = sizeof(kSpecs) / sizeof(kSpecs[0]);
 
 struct Link {
   uint32_t baud;
-  uint32_t queued = 0;       // bytes in a 128-byte ring
-  uint32_t drain_credit = 0; // bits worth of time not yet spent
+  uint32_t queued = 0;        // bytes in a 128-byte ring
+  uint32_t drain_credit = 0;  // bits worth of time not yet spent
   void step_ms() {
-    drain_credit += baud;    // bits in 1 ms, times 1000
+    drain_credit += baud;  // bits in 1 ms, times 1000
     const uint32_t bytes = drain_credit / 10000;
     drain_credit %= 10000;
     queued = bytes > queued ? 0 : queued - bytes;
@@ -63,7 +64,7 @@ TEST(TelemetryStreams, FastLinkGetsTheWantedRates) {
 
 TEST(TelemetryStreams, SlowLinkSlowsTheRestButNotTheHeartbeat) {
   StreamScheduler s;
-  ASSERT_TRUE(s.plan(4800, kSpecs, kCount, 0));   // 384 bytes/s for streams; 583 wanted
+  ASSERT_TRUE(s.plan(4800, kSpecs, kCount, 0));  // 384 bytes/s for streams; 583 wanted
   EXPECT_EQ(s.budget_bytes_per_s(), 384u);
   EXPECT_EQ(s.period_ms(0), 1000);
   EXPECT_GT(s.period_ms(1), 100);
@@ -118,8 +119,8 @@ TEST(TelemetryStreams, AdmitFrameCountsSentAndDropped) {
 
 TEST(TelemetryCraft, StateAndSensorBits) {
   CraftStatus c = {};
-  c.sensors_present = 0x0F;   // accel, gyro, mag, baro; no GPS
-  c.sensors_healthy = 0x1D;   // gyro lost; GPS "healthy" but not present
+  c.sensors_present = 0x0F;  // accel, gyro, mag, baro; no GPS
+  c.sensors_healthy = 0x1D;  // gyro lost; GPS "healthy" but not present
   c.battery_v = 11.4321f;
   c.battery_remaining_pct = 63;
   c.load_permille = 1200;
@@ -159,14 +160,14 @@ TEST(TelemetryNotices, NewRefusalsAndFailsafesArePendingUntilSent) {
   n.observe(0x8, 0);
   EXPECT_TRUE(n.refusal_pending());
   EXPECT_EQ(n.refusal_bits(), 0x8u);
-  n.observe(0x8, 0);          // the same refusal, still pending until sent
+  n.observe(0x8, 0);  // the same refusal, still pending until sent
   EXPECT_TRUE(n.refusal_pending());
   n.refusal_sent();
   n.observe(0x8, 0);
   EXPECT_FALSE(n.refusal_pending());
-  n.observe(0x18, 0);         // another one
+  n.observe(0x18, 0);  // another one
   EXPECT_TRUE(n.refusal_pending());
-  n.observe(0, 0);            // cleared before it went out: nothing to say
+  n.observe(0, 0);  // cleared before it went out: nothing to say
   EXPECT_FALSE(n.refusal_pending());
   n.observe(0, 3);
   EXPECT_TRUE(n.failsafe_pending());
@@ -175,6 +176,6 @@ TEST(TelemetryNotices, NewRefusalsAndFailsafesArePendingUntilSent) {
   n.observe(0, 3);
   EXPECT_FALSE(n.failsafe_pending());
   n.observe(0, 0);
-  n.observe(0, 3);            // a second failsafe of the same kind is news
+  n.observe(0, 3);  // a second failsafe of the same kind is news
   EXPECT_TRUE(n.failsafe_pending());
 }

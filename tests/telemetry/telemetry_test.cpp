@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // libs/telemetry: CRC, encoder layout (MAVLink 2 and 1, truncation), the receive parser against
 // good and bad streams, payload decoders and the version policy. Frames fed to the parser are
 // built by frame_builder.h (an independent CRC); node-mavlink checks the rest (crosscheck).
@@ -31,8 +32,8 @@ void put_text(Bytes& b, const char* s, size_t n) {
 Bytes param_set_payload(const char* id, float value) {
   Bytes b;
   put(b, value);
-  put<uint8_t>(b, 1);   // target_system
-  put<uint8_t>(b, 1);   // target_component
+  put<uint8_t>(b, 1);  // target_system
+  put<uint8_t>(b, 1);  // target_component
   put_text(b, id, 16);
   put<uint8_t>(b, kParamTypeReal32);
   return b;
@@ -118,8 +119,7 @@ TEST(TelemetryEncoder, HeartbeatV2Layout) {
   const Bytes header(f, f + 10);
   EXPECT_EQ(header, (Bytes{0xFD, 9, 0, 0, 200, 42, 1, 0, 0, 0}));
   const Bytes payload(f + 10, f + 19);
-  EXPECT_EQ(payload, (Bytes{4, 3, 2, 1, kMavTypeQuadrotor, kMavAutopilotGeneric,
-                            (uint8_t)(1 | 16 | 64 | 128), 4, 3}));
+  EXPECT_EQ(payload, (Bytes{4, 3, 2, 1, kMavTypeQuadrotor, kMavAutopilotGeneric, (uint8_t)(1 | 16 | 64 | 128), 4, 3}));
   uint16_t crc = reference_crc(f + 1, 18);
   const uint8_t extra = 50;
   crc = reference_crc(&extra, 1, crc);
@@ -255,20 +255,20 @@ TEST(TelemetryParser, GarbageBadCrcUnknownAndWrongLengthAreCountedAndSkipped) {
   const Bytes good = build_frame(spec_for(msg::kParamSet), param_set_payload("YAW_P", 1.5f));
   FrameSpec bad_crc = spec_for(msg::kParamSet);
   bad_crc.corrupt_crc = true;
-  FrameSpec unknown;   // SYSTEM_TIME (2): sent by ground stations, unknown here
+  FrameSpec unknown;  // SYSTEM_TIME (2): sent by ground stations, unknown here
   unknown.id = 2;
   FrameSpec too_long = spec_for(msg::kParamRequestList);
   FrameSpec v1_short = spec_for(msg::kParamSet, 1);
-  Bytes long_payload(3, 1);   // PARAM_REQUEST_LIST has 2 bytes
+  Bytes long_payload(3, 1);  // PARAM_REQUEST_LIST has 2 bytes
   const Bytes stream = cat({
-      Bytes{0x00, 0x11, 0x22, 0x33},                      // noise
+      Bytes{0x00, 0x11, 0x22, 0x33},  // noise
       build_frame(bad_crc, param_set_payload("YAW_P", 9.f)),
       good,
-      build_frame(unknown, Bytes(12, 0xFD)),              // payload full of STX bytes
+      build_frame(unknown, Bytes(12, 0xFD)),  // payload full of STX bytes
       good,
       build_frame(too_long, long_payload),
       good,
-      build_frame(v1_short, Bytes(10, 0x55)),              // MAVLink 1 is never truncated
+      build_frame(v1_short, Bytes(10, 0x55)),  // MAVLink 1 is never truncated
       good,
   });
   Frame fr;
@@ -370,10 +370,10 @@ TEST(TelemetryVersionPolicy, FallsBackToV1OnlyAfterAStreakOfV1) {
   VersionPolicy v;
   EXPECT_EQ(v.version(), Version::kV2);
   for (int i = 0; i < VersionPolicy::kV1FramesToFallBack - 1; ++i) v.on_frame(Version::kV1);
-  EXPECT_EQ(v.version(), Version::kV2);   // QGroundControl starts in v1, then switches
+  EXPECT_EQ(v.version(), Version::kV2);  // QGroundControl starts in v1, then switches
   v.on_frame(Version::kV2);
   for (int i = 0; i < VersionPolicy::kV1FramesToFallBack - 1; ++i) v.on_frame(Version::kV1);
-  EXPECT_EQ(v.version(), Version::kV2);   // the streak restarted
+  EXPECT_EQ(v.version(), Version::kV2);  // the streak restarted
   v.on_frame(Version::kV1);
   EXPECT_EQ(v.version(), Version::kV1);
   v.on_frame(Version::kV1);

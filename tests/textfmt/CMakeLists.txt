@@ -1,1 +1,2 @@
+# SPDX-License-Identifier: BSD-3-Clause
 quad_gtest(textfmt_test SOURCES textfmt_test.cpp LIBS textfmt)

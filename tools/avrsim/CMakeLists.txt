@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # libsimavr wrapper: links the Debian libsimavr (pkg-config simavr) and libelf.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SIMAVR REQUIRED IMPORTED_TARGET simavr)

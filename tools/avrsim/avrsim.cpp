@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "avrsim.h"
 
 #include <avr_extint.h>
@@ -58,7 +59,11 @@ std::unique_ptr<Board> Board::load(const std::string& elf_path, std::string* err
   char magic[4] = {};
   probe.read(magic, 4);
   // elf_read_firmware accepts some non-ELF files and loads garbage: check the magic first.
-  if (!probe || std::memcmp(magic, "\x7f" "ELF", 4) != 0) return fail(elf_path + " is not an ELF file");
+  if (!probe || std::memcmp(magic,
+                            "\x7f"
+                            "ELF",
+                            4) != 0)
+    return fail(elf_path + " is not an ELF file");
   unsigned char ident[20] = {};
   probe.seekg(0);
   probe.read(reinterpret_cast<char*>(ident), sizeof ident);

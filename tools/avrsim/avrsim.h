@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // avrsim.h - an ATmega2560 in libsimavr (simavr 1.6), set up the way this project needs it:
 // the firmware's own ELF, cycle-exact CPU, UART output captured instead of printed, simulated
 // time running as fast as the host allows, and the 1.6 defects worked around
@@ -57,9 +58,7 @@ class Board {
   // Everything the firmware sent on USART n since the last call.
   std::string take_uart_output(int port);
   // Called on every GPIOR0 write with the value and the cycle count of the write.
-  void on_marker(std::function<void(uint8_t value, uint64_t cycle)> callback) {
-    marker_ = std::move(callback);
-  }
+  void on_marker(std::function<void(uint8_t value, uint64_t cycle)> callback) { marker_ = std::move(callback); }
 
   avr_t* avr() { return avr_; }
 

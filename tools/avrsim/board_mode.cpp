@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "board_mode.h"
 
 #include <avr_uart.h>
@@ -177,7 +178,8 @@ bool BoardMode::bauds_match() {
 }
 
 void BoardMode::service_port() {
-  pollfd p = {master_fd_, (short)((to_board_.size() < kToBoardQueue ? POLLIN : 0) | (from_board_.empty() ? 0 : POLLOUT)), 0};
+  pollfd p = {master_fd_,
+              (short)((to_board_.size() < kToBoardQueue ? POLLIN : 0) | (from_board_.empty() ? 0 : POLLOUT)), 0};
   if (poll(&p, 1, 0) < 0) return;
   bool open_now = !(p.revents & POLLHUP);
   if (open_now != port_open_) {
@@ -295,8 +297,8 @@ std::string BoardMode::compare_flash(const std::string& hex_path, uint32_t* imag
       uint8_t have = flash()[c.address + k];
       if (have != c.bytes[k]) {
         char line[96];
-        std::snprintf(line, sizeof line, "flash byte 0x%05X is 0x%02X, the image has 0x%02X",
-                      (unsigned)(c.address + k), have, c.bytes[k]);
+        std::snprintf(line, sizeof line, "flash byte 0x%05X is 0x%02X, the image has 0x%02X", (unsigned)(c.address + k),
+                      have, c.bytes[k]);
         why = line;
       }
     }

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // board_mode.h - the simulated Arduino Mega 2560 as a user's board on a serial port, so that
 // "flash it with avrdude" works with no board: Debian's real stk500v2 bootloader in the boot
 // section (reset vector there, as the BOOTRST fuse sets it), USART0 on a pseudo-terminal, the
@@ -51,13 +52,13 @@ struct McusrWrite {
 };
 
 struct BoardModeStats {
-  uint32_t port_opens = 0;        // each one an auto-reset into the bootloader
-  uint64_t bytes_to_board = 0;    // delivered to USART0's receiver
-  uint64_t bytes_from_board = 0;  // passed to the port
+  uint32_t port_opens = 0;          // each one an auto-reset into the bootloader
+  uint64_t bytes_to_board = 0;      // delivered to USART0's receiver
+  uint64_t bytes_from_board = 0;    // passed to the port
   uint64_t bytes_dropped_baud = 0;  // either way, for a baud mismatch
-  uint32_t port_baud = 0;         // baud set on the port at the last byte (0: not a standard one)
-  uint32_t usart0_baud = 0;       // baud USART0 was set to at the last byte
-  double paced_wait_s = 0;        // wall time spent holding simulated time back to real time
+  uint32_t port_baud = 0;           // baud set on the port at the last byte (0: not a standard one)
+  uint32_t usart0_baud = 0;         // baud USART0 was set to at the last byte
+  double paced_wait_s = 0;          // wall time spent holding simulated time back to real time
 };
 
 class BoardMode {

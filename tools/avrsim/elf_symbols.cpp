@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "elf_symbols.h"
 
 #include <fcntl.h>

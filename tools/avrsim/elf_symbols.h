@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // elf_symbols.h - the symbol table of an AVR image (libelf), for tools that look into a running
 // image: task tables, statistics, routine entry points. Names as in the ELF (local ones too);
 // data-space symbols have values 0x800000 and up.

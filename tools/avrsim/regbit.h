@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // regbit.h - one bit of an I/O register as simavr describes it (avr_regbit_t), for the units
 // that register their own interrupt vectors.
 #pragma once

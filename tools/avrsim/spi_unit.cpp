@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "spi_unit.h"
 
 #include <avr_ioport.h>
@@ -69,7 +70,7 @@ uint32_t SpiUnit::byte_cycles() const {
 
 void SpiUnit::clear_flags_if_armed() {
   if (flag_read_) {
-    avr_->data[kSpsr] &= (uint8_t)~(kSpif | kWcol);
+    avr_->data[kSpsr] &= (uint8_t) ~(kSpif | kWcol);
     flag_read_ = false;
   }
 }

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // spi_unit.h - the ATmega2560's SPI master, done by the host instead of simavr 1.6 (which takes
 // 100 us per byte whatever the clock), with a slave behind it.
 //
@@ -19,8 +20,8 @@ namespace avrsim {
 class SpiSlave {
  public:
   virtual ~SpiSlave() = default;
-  virtual uint8_t exchange(uint8_t mosi) = 0;  // one byte in each direction
-  virtual void select(bool selected) = 0;      // chip select asserted (pin low) or released
+  virtual uint8_t exchange(uint8_t mosi) = 0;   // one byte in each direction
+  virtual void select(bool selected) = 0;       // chip select asserted (pin low) or released
   virtual void set_time_us(uint64_t t_us) = 0;  // simulated time, for busy periods and timeouts
 };
 

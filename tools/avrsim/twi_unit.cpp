@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "twi_unit.h"
 
 #include <sim_avr.h>
@@ -14,10 +15,8 @@ namespace avrsim {
 namespace {
 // Data-space addresses (ATmega2560 datasheet, register summary).
 constexpr uint16_t kTwbr = 0xB8, kTwsr = 0xB9, kTwar = 0xBA, kTwdr = 0xBB, kTwcr = 0xBC, kTwamr = 0xBD;
-constexpr uint8_t kTwint = 0x80, kTwea = 0x40, kTwsta = 0x20, kTwsto = 0x10, kTwwc = 0x08,
-                  kTwen = 0x04, kTwie = 0x01;
+constexpr uint8_t kTwint = 0x80, kTwea = 0x40, kTwsta = 0x20, kTwsto = 0x10, kTwwc = 0x08, kTwen = 0x04, kTwie = 0x01;
 constexpr uint8_t kTwiVector = 39;  // TWI_vect
-
 
 // simavr's handlers for these registers are replaced, not chained: its TWI state machine must
 // not run next to this one.
@@ -89,9 +88,7 @@ void TwiUnit::write_twdr(avr_t* avr, uint16_t addr, uint8_t v, void* param) {
   avr->data[addr] = v;
 }
 
-void TwiUnit::write_twcr(avr_t*, uint16_t, uint8_t v, void* param) {
-  static_cast<TwiUnit*>(param)->on_twcr(v);
-}
+void TwiUnit::write_twcr(avr_t*, uint16_t, uint8_t v, void* param) { static_cast<TwiUnit*>(param)->on_twcr(v); }
 
 void TwiUnit::set_status(uint8_t s) {
   avr_->data[kTwsr] = (uint8_t)((s & 0xF8) | (avr_->data[kTwsr] & 3));

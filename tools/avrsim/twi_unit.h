@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // twi_unit.h - the ATmega2560's TWI (I2C) master, done by the host instead of simavr 1.6, so a
 // transfer takes what the real bus takes (../shared/notes/simavr-1.6.md: 1.6 charges nothing for
 // START and SLA+W and ~9 us per byte whatever TWBR says).

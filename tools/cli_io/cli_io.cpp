@@ -1,8 +1,9 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "cli_io.h"
 
 #include <algorithm>
-#include <cerrno>
 #include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -362,9 +363,8 @@ bool Input::next_line(std::string* line) {
   ++line_no_;
   if (!line->empty() && line->back() == '\r') line->pop_back();
   if (opt_.max_line_bytes && line->size() > opt_.max_line_bytes) {
-    throw BadInput(where() + ": a line of " + std::to_string(line->size()) + " characters (" +
-                   excerpt(*line, 20) + "), at most " + std::to_string(opt_.max_line_bytes) + " expected in " +
-                   a(opt_.what));
+    throw BadInput(where() + ": a line of " + std::to_string(line->size()) + " characters (" + excerpt(*line, 20) +
+                   "), at most " + std::to_string(opt_.max_line_bytes) + " expected in " + a(opt_.what));
   }
   if (!opt_.allow_binary && line->find('\0') != std::string::npos) {
     throw BadInput(where() + ": binary data (a NUL byte), not " + a(opt_.what));

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // cli_io.h - what every quad-* host tool shares at its edges: opening inputs, writing outputs,
 // one-line errors and the exit-code convention (docs/tools.md).
 //
@@ -63,8 +64,8 @@ bool parse(CLI::App& app, int argc, char** argv, const std::string& tool, int* e
 // Validators for numeric options (a failure is a parse error: exit 2, "--wmin: -5 is below 0").
 // Each also refuses nan and inf.
 CLI::Validator finite();
-CLI::Validator at_least(double min);     // >= min
-CLI::Validator above(double min);        // > min
+CLI::Validator at_least(double min);          // >= min
+CLI::Validator above(double min);             // > min
 CLI::Validator within(double lo, double hi);  // lo <= x <= hi
 // Runs the tool's body and turns what it throws into one line and an exit code: cli_io::Error
 // its own code, CLI::ParseError 2, any other std::exception 1. Also fails (exit 1) when
@@ -77,12 +78,12 @@ void check_stdout();
 // Inputs
 
 struct InputOptions {
-  std::string what = "file";     // in messages: "parameter file", "log", "model"
-  bool allow_stdin = false;      // "-" reads standard input
+  std::string what = "file";  // in messages: "parameter file", "log", "model"
+  bool allow_stdin = false;   // "-" reads standard input
   bool allow_empty = false;
-  bool allow_binary = false;     // else a NUL byte in the first 8 KiB is refused
-  uint64_t max_bytes = 0;        // 0: no limit; else a larger file is refused
-  size_t max_line_bytes = 0;     // 0: no limit; else next_line() refuses a longer line
+  bool allow_binary = false;  // else a NUL byte in the first 8 KiB is refused
+  uint64_t max_bytes = 0;     // 0: no limit; else a larger file is refused
+  size_t max_line_bytes = 0;  // 0: no limit; else next_line() refuses a longer line
 };
 
 // An input file opened with clear errors, each naming the file in the user's terms:

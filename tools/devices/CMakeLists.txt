@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # The SD card at the bus level (sd_card_model.h, a hal::fake::SpiDevice backed by an image file).
 # Register-level models of the GY-80 chips (ADXL345, L3G4200D, HMC5883L, BMP085), as I2C slaves
 # behind hal::fake::I2cDevice: used by the host tests on the fake bus and by the simulator on

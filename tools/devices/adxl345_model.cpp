@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "adxl345_model.h"
 
 #include <cmath>
@@ -6,13 +7,12 @@ namespace devices {
 
 namespace {
 constexpr double kG = 9.80665;
-constexpr uint8_t kBwRate = 0x2C, kPowerCtl = 0x2D, kIntSource = 0x30, kDataFormat = 0x31,
-                  kDataX0 = 0x32, kFifoStatus = 0x39;
+constexpr uint8_t kBwRate = 0x2C, kPowerCtl = 0x2D, kIntSource = 0x30, kDataFormat = 0x31, kDataX0 = 0x32,
+                  kFifoStatus = 0x39;
 constexpr uint8_t kMeasure = 0x08, kDataReady = 0x80, kOverrun = 0x01;
 
 bool writable(uint8_t reg) {
-  return (reg >= 0x1D && reg <= 0x2A) || (reg >= 0x2C && reg <= 0x2F) || reg == kDataFormat ||
-         reg == 0x38;
+  return (reg >= 0x1D && reg <= 0x2A) || (reg >= 0x2C && reg <= 0x2F) || reg == kDataFormat || reg == 0x38;
 }
 }  // namespace
 
@@ -29,9 +29,7 @@ double Adxl345Model::output_data_rate_hz() const {
   return 3200.0 / std::pow(2.0, 15 - code);
 }
 
-uint64_t Adxl345Model::period_us() const {
-  return (uint64_t)std::llround(1e6 / output_data_rate_hz());
-}
+uint64_t Adxl345Model::period_us() const { return (uint64_t)std::llround(1e6 / output_data_rate_hz()); }
 
 int16_t Adxl345Model::output(int axis) const {
   return (int16_t)(regs_[kDataX0 + 2 * axis] | (regs_[kDataX0 + 2 * axis + 1] << 8));
@@ -39,7 +37,7 @@ int16_t Adxl345Model::output(int axis) const {
 
 uint8_t Adxl345Model::read_register(uint8_t reg) {
   if (reg > kFifoStatus) return 0;
-  if (reg >= kDataX0 && reg <= kDataX0 + 5) regs_[kIntSource] &= (uint8_t)~(kDataReady | kOverrun);
+  if (reg >= kDataX0 && reg <= kDataX0 + 5) regs_[kIntSource] &= (uint8_t) ~(kDataReady | kOverrun);
   return regs_[reg];
 }
 

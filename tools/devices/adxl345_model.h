@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // adxl345_model.h - register-level ADXL345 (datasheet Rev. E), as its I2C master sees it.
 //
 // Modelled: DEVID 0xE5; power-on defaults (standby, BW_RATE 0x0A, INT_SOURCE 0x02); reserved
@@ -23,12 +24,18 @@ class Adxl345Model : public RegisterDevice {
   // What the proof mass feels, along the chip's own axes (lying flat and still, chip z up:
   // (0, 0, +9.80665)).
   void set_specific_force_m_s2(double x, double y, double z) { force_ = {x, y, z}; }
-  void set_noise_m_s2(double rms, uint32_t seed = 1) { noise_ = rms; seed_noise(seed); }
+  void set_noise_m_s2(double rms, uint32_t seed = 1) {
+    noise_ = rms;
+    seed_noise(seed);
+  }
   // Scale, misalignment and zero-g offset (m/s^2), along the chip's axes.
   void set_errors(const LinearErrors& e) { errors_ = e; }
   const LinearErrors& errors() const { return errors_; }
   // Another chip answering at this address (for wrong-ID tests).
-  void set_device_id(uint8_t id) { device_id_ = id; regs_[0] = id; }
+  void set_device_id(uint8_t id) {
+    device_id_ = id;
+    regs_[0] = id;
+  }
 
   void power_cycle() override;
 

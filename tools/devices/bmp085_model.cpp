@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "bmp085_model.h"
 
 #include <cmath>
@@ -30,9 +31,8 @@ Bmp085Model::Bmp085Model(const Bmp085Calibration& cal) : cal_(cal) {
 
 void Bmp085Model::set_calibration(const Bmp085Calibration& cal) {
   cal_ = cal;
-  uint16_t w[11] = {(uint16_t)cal.ac1, (uint16_t)cal.ac2, (uint16_t)cal.ac3, cal.ac4, cal.ac5,
-                    cal.ac6, (uint16_t)cal.b1, (uint16_t)cal.b2, (uint16_t)cal.mb,
-                    (uint16_t)cal.mc, (uint16_t)cal.md};
+  uint16_t w[11] = {(uint16_t)cal.ac1, (uint16_t)cal.ac2, (uint16_t)cal.ac3, cal.ac4,          cal.ac5,         cal.ac6,
+                    (uint16_t)cal.b1,  (uint16_t)cal.b2,  (uint16_t)cal.mb,  (uint16_t)cal.mc, (uint16_t)cal.md};
   for (int i = 0; i < 11; ++i) {
     eeprom_[2 * i] = (uint8_t)(w[i] >> 8);
     eeprom_[2 * i + 1] = (uint8_t)(w[i] & 0xFF);
@@ -86,15 +86,13 @@ double Bmp085Model::pressure_pa_for(double ut, double up, int oss) const {
 }
 
 int32_t Bmp085Model::ut_for(double temperature_c) const {
-  double ut = solve([this](double u) { return temperature_c_for(u); }, temperature_c, 0.0,
-                    65535.0);
+  double ut = solve([this](double u) { return temperature_c_for(u); }, temperature_c, 0.0, 65535.0);
   return quantize(ut, 0, 65535);
 }
 
 int32_t Bmp085Model::up_for(double pressure_pa, int32_t ut, int oss) const {
   double hi = std::pow(2.0, 16 + oss) - 1.0;
-  double up = solve([this, ut, oss](double u) { return pressure_pa_for(ut, u, oss); },
-                    pressure_pa, 0.0, hi);
+  double up = solve([this, ut, oss](double u) { return pressure_pa_for(ut, u, oss); }, pressure_pa, 0.0, hi);
   return quantize(up, 0, (int32_t)hi);
 }
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // bmp085_model.h - register-level BMP085 (datasheet BST-BMP085-DS000-05), as its I2C master
 // sees it.
 //
@@ -25,8 +26,8 @@ struct Bmp085Calibration {
 };
 
 // The calibration of the datasheet's worked example (section 3.5).
-constexpr Bmp085Calibration kBmp085DatasheetCalibration = {
-    408, -72, -14383, 32741, 32757, 23153, 6190, 4, -32768, -8711, 2868};
+constexpr Bmp085Calibration kBmp085DatasheetCalibration = {408,  -72, -14383, 32741, 32757, 23153,
+                                                           6190, 4,   -32768, -8711, 2868};
 
 class Bmp085Model : public RegisterDevice {
  public:
@@ -36,7 +37,10 @@ class Bmp085Model : public RegisterDevice {
 
   void set_pressure_pa(double p) { pressure_pa_ = p; }
   void set_temperature_c(double t) { temperature_c_ = t; }
-  void set_noise_pa(double rms, uint32_t seed = 4) { noise_pa_ = rms; seed_noise(seed); }
+  void set_noise_pa(double rms, uint32_t seed = 4) {
+    noise_pa_ = rms;
+    seed_noise(seed);
+  }
   void set_chip_id(uint8_t id) { chip_id_ = id; }
   void set_calibration(const Bmp085Calibration& cal);
   // Overwrite one calibration word as stored (for the 0x0000/0xFFFF communication check).

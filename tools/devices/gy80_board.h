@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // gy80_board.h - the four GY-80 chip models at their addresses, fed with body-frame physics
 // through the same imu::Orientation the firmware uses, so a simulated flight and the driver agree
 // on the mounting by construction.
@@ -37,8 +38,8 @@ class Gy80Board {
   // The model answering at a 7-bit address, or null.
   hal::fake::I2cDevice* device(uint8_t address);
   RegisterDevice* model(uint8_t address);
-  static constexpr uint8_t kAddresses[4] = {Adxl345Model::kAddress, L3g4200dModel::kAddress,
-                                            Hmc5883lModel::kAddress, Bmp085Model::kAddress};
+  static constexpr uint8_t kAddresses[4] = {Adxl345Model::kAddress, L3g4200dModel::kAddress, Hmc5883lModel::kAddress,
+                                            Bmp085Model::kAddress};
 
   Adxl345Model accel;
   L3g4200dModel gyro;

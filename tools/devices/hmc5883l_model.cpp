@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "hmc5883l_model.h"
 
 #include <cmath>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // hmc5883l_model.h - register-level HMC5883L (datasheet Form #900405 Rev E), as its I2C master
 // sees it.
 //
@@ -26,7 +27,10 @@ class Hmc5883lModel : public RegisterDevice {
 
   // Field along the chip's own axes, gauss.
   void set_field_gauss(double x, double y, double z) { field_ = {x, y, z}; }
-  void set_noise_gauss(double rms, uint32_t seed = 3) { noise_ = rms; seed_noise(seed); }
+  void set_noise_gauss(double rms, uint32_t seed = 3) {
+    noise_ = rms;
+    seed_noise(seed);
+  }
   // Soft iron (matrix) and hard iron (offset, gauss) of the craft around the chip, along its axes.
   void set_errors(const LinearErrors& e) { errors_ = e; }
   const LinearErrors& errors() const { return errors_; }

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "l3g4200d_model.h"
 
 #include <cmath>
@@ -36,9 +37,7 @@ double L3g4200dModel::dps_per_digit() const {
   }
 }
 
-uint64_t L3g4200dModel::period_us() const {
-  return (uint64_t)std::llround(1e6 / output_data_rate_hz());
-}
+uint64_t L3g4200dModel::period_us() const { return (uint64_t)std::llround(1e6 / output_data_rate_hz()); }
 
 int16_t L3g4200dModel::output(int axis) const {
   uint8_t lo = regs_[kOutX + 2 * axis], hi = regs_[kOutX + 2 * axis + 1];
@@ -62,7 +61,7 @@ uint8_t L3g4200dModel::read_register(uint8_t reg) {
       held_ |= bit;
     } else {
       held_ &= (uint8_t)~bit;
-      regs_[kStatus] &= (uint8_t)~(bit | kZyxda | (bit << 4) | kZyxor);
+      regs_[kStatus] &= (uint8_t) ~(bit | kZyxda | (bit << 4) | kZyxor);
       if (pending_mask_ & bit) {  // a sample arrived while this axis was held
         pending_mask_ &= (uint8_t)~bit;
         place(axis, pending_[axis]);

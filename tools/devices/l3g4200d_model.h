@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // l3g4200d_model.h - register-level L3G4200D (datasheet Doc ID 17116 Rev 3), as its I2C master
 // sees it.
 //
@@ -26,9 +27,15 @@ class L3g4200dModel : public RegisterDevice {
   void set_rate_rad_s(double x, double y, double z) { rate_ = {x, y, z}; }
   // Zero-rate level (the bias the chip adds), rad/s; the datasheet allows +-15 dps at 500 dps.
   void set_zero_rate_level_rad_s(double x, double y, double z) { zero_rate_ = {x, y, z}; }
-  void set_noise_rad_s(double rms, uint32_t seed = 2) { noise_ = rms; seed_noise(seed); }
+  void set_noise_rad_s(double rms, uint32_t seed = 2) {
+    noise_ = rms;
+    seed_noise(seed);
+  }
   void set_temperature_c(double t) { temperature_c_ = t; }
-  void set_device_id(uint8_t id) { device_id_ = id; regs_[0x0F] = id; }
+  void set_device_id(uint8_t id) {
+    device_id_ = id;
+    regs_[0x0F] = id;
+  }
 
   void power_cycle() override;
 
@@ -60,7 +67,7 @@ class L3g4200dModel : public RegisterDevice {
   double temperature_c_ = 25.0;
   uint64_t next_sample_us_ = 0;
   uint32_t samples_ = 0;
-  uint8_t held_ = 0;     // BDU: axes whose low byte was read and high byte not yet
+  uint8_t held_ = 0;  // BDU: axes whose low byte was read and high byte not yet
   uint8_t pending_mask_ = 0;
   uint8_t device_id_ = 0xD3;
 };

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // register_device.h - the I2C slave side every register-level sensor model shares: the
 // sub-address byte, the register pointer and its auto-increment, fault injection, and time.
 //
@@ -56,7 +57,7 @@ class RegisterDevice : public hal::fake::I2cDevice {
   void set_nack_writes(bool nack) { nack_writes_ = nack; }
 
   // ---- what the bus did, for tests ----
-  uint32_t transactions() const { return transactions_; }        // STARTs it acknowledged
+  uint32_t transactions() const { return transactions_; }         // STARTs it acknowledged
   uint32_t reads_of(uint8_t reg) const { return reads_[reg]; }    // bytes read at each register
   uint32_t writes_of(uint8_t reg) const { return writes_[reg]; }  // bytes written to each register
   uint8_t pointer() const { return pointer_; }

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "sd_card_model.h"
 
 #include <cstring>
@@ -227,8 +228,8 @@ void SdCard::handle_command() {
         acmd41_first_us_ = time_us_;
       }
       const bool hcs = arg & 0x40000000UL;
-      const bool ready = !never_ready_ && time_us_ - acmd41_first_us_ >= config_.init_busy_us &&
-                         (hcs || !config_.high_capacity);
+      const bool ready =
+          !never_ready_ && time_us_ - acmd41_first_us_ >= config_.init_busy_us && (hcs || !config_.high_capacity);
       if (ready) idle_ = false;
       r1(r1_status());
       return;
@@ -264,8 +265,7 @@ void SdCard::handle_command() {
       crc_on_ = arg & 1;
       r1(r1_status());
       return;
-    default:
-      break;
+    default: break;
   }
   if (idle_) {  // everything else needs the card out of the idle state
     r1((uint8_t)(0x01 | kIllegal));
@@ -280,9 +280,7 @@ void SdCard::handle_command() {
       r1(0x00);
       out_.push_back(0x00);
       return;
-    case 16:
-      r1(arg == kBlockBytes || config_.high_capacity ? 0x00 : kParameterError);
-      return;
+    case 16: r1(arg == kBlockBytes || config_.high_capacity ? 0x00 : kParameterError); return;
     case 17: {
       if (!address_to_block(arg, block)) {
         r1(kAddressError);
@@ -327,9 +325,7 @@ void SdCard::handle_command() {
       busy_until_us_ = time_us_ + config_.erase_busy_us;
       return;
     }
-    default:
-      r1(kIllegal);
-      return;
+    default: r1(kIllegal); return;
   }
 }
 

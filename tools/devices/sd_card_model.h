@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // sd_card_model.h - an SD card at the bus level, SPI mode (SD Physical Layer Simplified
 // Specification chapter 7), backed by an image file: for the host tests (hal::fake::spi_attach)
 // and the simulator (simavr's SPI unit and the SS pin).
@@ -33,12 +34,12 @@ class SdCard : public hal::fake::SpiDevice {
   static constexpr uint32_t kBlockBytes = 512;
 
   struct Config {
-    bool high_capacity = true;        // SDHC (block addresses); false: SDSC v2 (byte addresses)
-    bool version1 = false;            // an SD 1.x card: CMD8 is illegal (implies SDSC)
-    uint32_t init_busy_us = 50000;    // ACMD41 answers idle for this long after the first one
-    uint32_t write_busy_us = 300;     // programming time of one block
+    bool high_capacity = true;      // SDHC (block addresses); false: SDSC v2 (byte addresses)
+    bool version1 = false;          // an SD 1.x card: CMD8 is illegal (implies SDSC)
+    uint32_t init_busy_us = 50000;  // ACMD41 answers idle for this long after the first one
+    uint32_t write_busy_us = 300;   // programming time of one block
     uint32_t erase_busy_us = 2000;
-    uint8_t erased_byte = 0x00;       // DATA_STAT_AFTER_ERASE
+    uint8_t erased_byte = 0x00;  // DATA_STAT_AFTER_ERASE
   };
 
   // Opens (and keeps open) an existing image file, a multiple of 512 bytes; throws
@@ -61,7 +62,7 @@ class SdCard : public hal::fake::SpiDevice {
   void set_write_errors(bool on) { write_errors_ = on; }
   // Never leaves the idle state (ACMD41 keeps answering idle): a broken card.
   void set_never_ready(bool on) { never_ready_ = on; }
-  void remove();   // pulled: floats high, loses the block in programming, needs init when back
+  void remove();  // pulled: floats high, loses the block in programming, needs init when back
   void insert();
   void power_cut();  // loses the block in programming and every state; needs init afterwards
   bool present() const { return present_; }
@@ -95,7 +96,7 @@ class SdCard : public hal::fake::SpiDevice {
   uint64_t time_us_ = 0;
   bool present_ = true;
   bool selected_ = false;
-  bool spi_mode_ = false;   // CMD0 seen since power-up
+  bool spi_mode_ = false;  // CMD0 seen since power-up
   bool idle_ = true;
   bool app_next_ = false;
   bool crc_on_ = false;
@@ -113,7 +114,7 @@ class SdCard : public hal::fake::SpiDevice {
   std::vector<uint8_t> data_;
   bool busy_ = false;
   uint64_t busy_until_us_ = 0;
-  bool pending_ = false;       // a block waiting for its busy to end
+  bool pending_ = false;  // a block waiting for its busy to end
   uint32_t pending_block_ = 0;
   std::vector<uint8_t> pending_data_;
   bool stop_after_busy_ = false;

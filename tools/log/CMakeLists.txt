@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # quad-log: the SD card flight log (libs/logger's format) as info, CSV, plots, and the log files
 # straight out of a card image (FAT16/FAT32 read here).
 quad_host_library(quad_log_reader SOURCES log_reader.cpp fat_image.cpp LIBS logger)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // fat_image.h - the files of a card image's root directory (FAT16/FAT32, MBR or superfloppy),
 // read on the host for `quad-log extract`. Independent of libs/logger's writer on purpose: the
 // tests check one against the other (and both against dosfstools and mtools).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "log_reader.h"
 
 #include <cstring>
@@ -13,9 +14,13 @@ namespace fmt = logger::format;
 namespace {
 size_t storage_bytes(char s) {
   switch (s) {
-    case 'B': case 'b': return 1;
-    case 'H': case 'h': return 2;
-    case 'I': case 'i': case 'f': return 4;
+    case 'B':
+    case 'b': return 1;
+    case 'H':
+    case 'h': return 2;
+    case 'I':
+    case 'i':
+    case 'f': return 4;
     default: return 0;
   }
 }

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // log_reader.h - reads the flight log libs/logger writes (docs/logging.md): the valid prefix
 // of 512-byte blocks, the schema they carry, and every record as scaled values.
 #pragma once
@@ -33,11 +34,11 @@ struct Record {
 struct Log {
   uint8_t version = 0;
   uint32_t session = 0;
-  uint32_t blocks_valid = 0;     // the valid prefix, schema blocks included
-  uint32_t blocks_total = 0;     // blocks in the input
-  uint32_t blocks_dropped = 0;   // after the prefix and not blank: torn or stale
-  std::string end_reason;        // why the prefix ended
-  uint32_t rows_dropped = 0;     // by the writer, as the last valid block says
+  uint32_t blocks_valid = 0;    // the valid prefix, schema blocks included
+  uint32_t blocks_total = 0;    // blocks in the input
+  uint32_t blocks_dropped = 0;  // after the prefix and not blank: torn or stale
+  std::string end_reason;       // why the prefix ended
+  uint32_t rows_dropped = 0;    // by the writer, as the last valid block says
   std::map<uint8_t, RecordType> types;
   std::vector<Record> records;
 

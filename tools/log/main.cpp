@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // quad-log: the SD card flight log as a summary, CSV, plots, and the log files out of a card
 // image. Exit status (docs/tools.md, tools/cli_io): 0 done, 1 bad input (unreadable, not a log,
 // no FAT volume, nothing to extract), 2 command-line error. Outputs are all-or-nothing.
@@ -41,8 +42,9 @@ quadlog::Log load(const std::string& path) {
   }
 }
 
-const char* kEventNames[] = {"?", "boot", "armed", "disarmed", "failsafe", "failsafe-end", "sensor-fault",
-                             "sensor-recovered", "rc-lost", "rc-regained", "script-start", "script-stop"};
+const char* kEventNames[] = {"?",        "boot",         "armed",        "disarmed",
+                             "failsafe", "failsafe-end", "sensor-fault", "sensor-recovered",
+                             "rc-lost",  "rc-regained",  "script-start", "script-stop"};
 
 const quadlog::RecordType& record_type(const quadlog::Log& log, const std::string& name) {
   const quadlog::RecordType* t = log.type_named(name);

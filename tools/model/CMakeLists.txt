@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # The quadcopter model: 6-DOF nonlinear model, trim, linearization, LQR (quad_model), and the
 # quad-model CLI on top of it.
 quad_host_library(quad_model

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // attitude_lqr.h - LQR gains for libs/control's state-feedback law, and the gain header it
 // compiles in.
 //
@@ -19,11 +20,11 @@
 namespace model {
 
 struct AttitudeLqr {
-  Eigen::MatrixXd a, b;        // the 6-state design model (continuous)
-  Eigen::MatrixXd ad, bd;      // its ZOH discretization at dt_s (discrete design)
-  Eigen::MatrixXd q, r;        // the continuous-cost weights as given
-  double dt_s = 0;             // 0: continuous design
-  RiccatiResult riccati;       // K is 3 x 6, poles of the design model's closed loop
+  Eigen::MatrixXd a, b;    // the 6-state design model (continuous)
+  Eigen::MatrixXd ad, bd;  // its ZOH discretization at dt_s (discrete design)
+  Eigen::MatrixXd q, r;    // the continuous-cost weights as given
+  double dt_s = 0;         // 0: continuous design
+  RiccatiResult riccati;   // K is 3 x 6, poles of the design model's closed loop
 };
 
 // a12, b12: the hover linearization with respect to the normalized U1..U4. q_diag: weights on

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // cli_common.h - what the quad-model subcommands share: loading the parameter set, the trim,
 // text plus JSON output, one-line failures.
 #pragma once

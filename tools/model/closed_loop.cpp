@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "closed_loop.h"
 
 #include <algorithm>
@@ -7,9 +8,8 @@ namespace model {
 namespace {
 
 float quad::AttitudeState::*const kSensedField[kSensed] = {
-    &quad::AttitudeState::roll_rad,        &quad::AttitudeState::pitch_rad,
-    &quad::AttitudeState::yaw_rad,         &quad::AttitudeState::roll_rate_rad_s,
-    &quad::AttitudeState::pitch_rate_rad_s, &quad::AttitudeState::yaw_rate_rad_s,
+    &quad::AttitudeState::roll_rad,        &quad::AttitudeState::pitch_rad,        &quad::AttitudeState::yaw_rad,
+    &quad::AttitudeState::roll_rate_rad_s, &quad::AttitudeState::pitch_rate_rad_s, &quad::AttitudeState::yaw_rate_rad_s,
     &quad::AttitudeState::altitude_m,      &quad::AttitudeState::climb_rate_m_s,
 };
 
@@ -149,7 +149,8 @@ std::vector<MatrixXd> markov_parameters(const DiscreteSystem& s, int n) {
   return y;
 }
 
-DiscreteSystem realize(const std::vector<MatrixXd>& markov, double dt_s, double tol, int max_order, int rows, int cols) {
+DiscreteSystem realize(const std::vector<MatrixXd>& markov, double dt_s, double tol, int max_order, int rows,
+                       int cols) {
   const int n = static_cast<int>(markov.size()) - 1;
   const int p = static_cast<int>(markov[0].rows()), m = static_cast<int>(markov[0].cols());
   if (rows <= 0) rows = n / 2;

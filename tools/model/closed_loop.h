@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // closed_loop.h - the control loop around the model, for any control law and mixer given as
 // callables (the quad-model tool binds libs/control's laws and libs/mixer; tests bind their own):
 //   - fly(): the nonlinear model at model_dt with the law at loop_dt (100 Hz), ideal sensing
@@ -58,8 +59,8 @@ struct Excitation {
   quad::VirtualCommands add = {0, 0, 0, 0};  // added to the law's output ...
   double add_t0_s = 0.5;                     // ... from t0 for duration (the impulse)
   double add_duration_s = 0.0;
-  quad::Setpoints step = {0, 0, 0, 0};       // added to the trim setpoints from step_t_s
-  double step_t_s = -1;                      // < 0: no step
+  quad::Setpoints step = {0, 0, 0, 0};  // added to the trim setpoints from step_t_s
+  double step_t_s = -1;                 // < 0: no step
 };
 
 struct Trace {
@@ -108,11 +109,11 @@ MatrixXd close_loop(const MatrixXd& a, const MatrixXd& b, const MatrixXd& c, con
 // ---------------------------------------------------------------- response figures
 
 struct ResponseFigures {
-  double peak = 0;            // largest |y - final|
+  double peak = 0;  // largest |y - final|
   double t_peak_s = 0;
-  double settle_s = 0;        // from t0: last time |y - final| exceeded band * peak (or abs band)
-  bool settled = false;       // |y - final| inside the band at the end of the record
-  double overshoot = 0;       // for steps: (max beyond final) / |final - initial|
+  double settle_s = 0;   // from t0: last time |y - final| exceeded band * peak (or abs band)
+  bool settled = false;  // |y - final| inside the band at the end of the record
+  double overshoot = 0;  // for steps: (max beyond final) / |final - initial|
 };
 // y against t, from t0_s; band_abs > 0 uses an absolute band instead of band_rel * peak.
 ResponseFigures response_figures(const std::vector<double>& t, const std::vector<double>& y, double t0_s,

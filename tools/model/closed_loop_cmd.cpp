@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // quad-model closedloop and lqr: libs/control's laws on the model.
 #include "closed_loop_cmd.h"
 
@@ -23,11 +24,11 @@ struct Setup {
   Params p;
   std::string origin;
   model::Trim trim;
-  model::InputMap map;        // normalized U through the mixer (unrounded pulses)
-  double collective = 0;      // hover U1
-  model::Linear lin;          // 12-state, B w.r.t. normalized U
-  MatrixXd a, b, c;           // the plant the law closes: 12 states, or 16 with the motor lag
-  int delay_samples = 0;      // actuator + sensor delay in loop periods
+  model::InputMap map;    // normalized U through the mixer (unrounded pulses)
+  double collective = 0;  // hover U1
+  model::Linear lin;      // 12-state, B w.r.t. normalized U
+  MatrixXd a, b, c;       // the plant the law closes: 12 states, or 16 with the motor lag
+  int delay_samples = 0;  // actuator + sensor delay in loop periods
   double loop_dt_s = 0.01;
 };
 
@@ -86,7 +87,8 @@ std::string group_of(const Eigen::VectorXcd& v, int n_plant, bool lag) {
   for (int i = 0; i < n_plant; ++i) {
     const double m = std::norm(v[i]);
     if (i == model::kYaw) head += m;
-    else if (i == model::kU || i == model::kV || i == model::kW || i == model::kX || i == model::kY || i == model::kZ) trans += m;
+    else if (i == model::kU || i == model::kV || i == model::kW || i == model::kX || i == model::kY || i == model::kZ)
+      trans += m;
     else att += m;  // phi theta p q r, and the rotor speeds
   }
   (void)lag;
@@ -102,7 +104,8 @@ LawLinear analyse_law(const Setup& s, const model::LawFactory& make_law, int pro
   const auto markov = model::probe_law(make_law, sp, trim_state(s), s.loop_dt_s, probe_samples);
   r.law = model::realize(markov, s.loop_dt_s, 1e-6, 40);
   const auto back = model::markov_parameters(r.law, probe_samples);
-  for (int k = 0; k <= probe_samples; ++k) r.markov_error = std::max(r.markov_error, (back[k] - markov[k]).cwiseAbs().maxCoeff());
+  for (int k = 0; k <= probe_samples; ++k)
+    r.markov_error = std::max(r.markov_error, (back[k] - markov[k]).cwiseAbs().maxCoeff());
   const MatrixXd cl = model::close_loop(s.a, s.b, s.c, r.law, s.delay_samples);
   Eigen::EigenSolver<MatrixXd> es(cl);
   const int n_plant = static_cast<int>(s.a.rows());
@@ -130,8 +133,8 @@ std::string modes_text(const LawLinear& r) {
   o << "    |z|      z                    s [1/s]              wn [rad/s] zeta   mode\n";
   for (const Mode& m : r.modes) {
     char line[200];
-    std::snprintf(line, sizeof line, "    %.5f  %8.5f %+8.5fi   %9.3f %+9.3fi   %8.3f  %5.2f  %s\n", std::abs(m.z), m.z.real(),
-                  m.z.imag() + 0.0, std::isfinite(m.s.real()) ? m.s.real() : -999.0, m.s.imag() + 0.0,
+    std::snprintf(line, sizeof line, "    %.5f  %8.5f %+8.5fi   %9.3f %+9.3fi   %8.3f  %5.2f  %s\n", std::abs(m.z),
+                  m.z.real(), m.z.imag() + 0.0, std::isfinite(m.s.real()) ? m.s.real() : -999.0, m.s.imag() + 0.0,
                   std::isfinite(m.wn) ? m.wn : 999.0, m.zeta, m.group.c_str());
     o << line;
   }
@@ -255,7 +258,8 @@ model::AttitudeLqr design(const Setup& s, const LqrOptions& opt) {
   const Eigen::VectorXd q = parse_weights(opt.q, 6, "--q"), r = parse_weights(opt.r, 3, "--r");
   model::AttitudeLqr l;
   std::string err;
-  if (!model::design_attitude_lqr(s.lin.A, s.lin.B, q, r, opt.continuous ? 0.0 : s.loop_dt_s, &l, &err)) throw Failure(err);
+  if (!model::design_attitude_lqr(s.lin.A, s.lin.B, q, r, opt.continuous ? 0.0 : s.loop_dt_s, &l, &err))
+    throw Failure(err);
   return l;
 }
 
@@ -278,7 +282,8 @@ void cmd_lqr(const Common& common, const LqrOptions& opt) {
          << "Q = diag(" << opt.q << "), R = diag(" << opt.r << ") on the continuous cost; "
          << (opt.continuous ? "continuous (CARE)" : "discrete at 100 Hz (DARE, ZOH, Q dt, R dt)") << "\n"
          << "Riccati: " << l.riccati.iterations << " iterations, residual " << fmt("%.1e", l.riccati.residual) << "\n\n"
-         << "B (design model) =\n" << model::format_matrix(l.b, st, in, 11, 5) << "\nK =\n"
+         << "B (design model) =\n"
+         << model::format_matrix(l.b, st, in, 11, 5) << "\nK =\n"
          << model::format_matrix(k, in, st, 11, 5) << "\npoles of the design model's closed loop:\n"
          << eig_text(l.riccati.closed_loop_poles);
   // The real law with this K, on the whole plant (motor lag, delays), by its own code.
@@ -292,23 +297,33 @@ void cmd_lqr(const Common& common, const LqrOptions& opt) {
          << ", self_test " << (self_test ? "passed" : "FAILED") << "\n"
          << "closed loop with the whole plant (" << s.a.rows() << " states" << (s.p.motor_lag ? ", motor lag" : "")
          << ", " << s.delay_samples << " samples of delay), the law realized from its own code (order "
-         << lin.law.A.rows() << "):\n" << modes_text(lin) << "  attitude modes "
-         << (lin.attitude_stable ? "stable" : "UNSTABLE") << "\n";
+         << lin.law.A.rows() << "):\n"
+         << modes_text(lin) << "  attitude modes " << (lin.attitude_stable ? "stable" : "UNSTABLE") << "\n";
   json kj = to_json(k);
-  o.j = {{"source", s.origin}, {"q", opt.q}, {"r", opt.r}, {"continuous", opt.continuous},
-         {"K", kj}, {"design_poles", eig_json(l.riccati.closed_loop_poles)}, {"riccati_residual", l.riccati.residual},
-         {"law_configure_ok", configured}, {"law_self_test", self_test},
-         {"full_plant_modes", modes_json(lin)}, {"attitude_stable", lin.attitude_stable}};
+  o.j = {{"source", s.origin},
+         {"q", opt.q},
+         {"r", opt.r},
+         {"continuous", opt.continuous},
+         {"K", kj},
+         {"design_poles", eig_json(l.riccati.closed_loop_poles)},
+         {"riccati_residual", l.riccati.residual},
+         {"law_configure_ok", configured},
+         {"law_self_test", self_test},
+         {"full_plant_modes", modes_json(lin)},
+         {"attitude_stable", lin.attitude_stable}};
   if (!opt.header.empty()) {
-    if (!lin.attitude_stable || !self_test) throw Failure("not writing " + opt.header + ": the gain does not pass the checks above");
+    if (!lin.attitude_stable || !self_test)
+      throw Failure("not writing " + opt.header + ": the gain does not pass the checks above");
     std::ostringstream comment;
     comment << "LQR on the hover linearization of tools/model (" << s.origin.substr(s.origin.find_last_of('/') + 1)
             << "), B through libs/mixer.\n"
             << "Q = diag(" << opt.q << ") on [roll pitch yaw_err p q r], R = diag(" << opt.r << ") on [U2 U3 U4],\n"
-            << (opt.continuous ? "continuous-time design.\n" : "discrete design at 100 Hz (ZOH, DARE with Q dt, R dt).\n")
+            << (opt.continuous ? "continuous-time design.\n"
+                               : "discrete design at 100 Hz (ZOH, DARE with Q dt, R dt).\n")
             << "Regenerate: quad-model lqr --q " << opt.q << " --r " << opt.r << (opt.continuous ? " --continuous" : "")
             << " --header <this file>";
-    const std::string text = model::state_feedback_header(k, opt.continuous ? 0.0 : s.loop_dt_s, lqr_source(opt), comment.str());
+    const std::string text =
+        model::state_feedback_header(k, opt.continuous ? 0.0 : s.loop_dt_s, lqr_source(opt), comment.str());
     o.files.add(opt.header, text);
     o.text << "wrote " << opt.header << "\n";
     o.j["header"] = opt.header;
@@ -351,8 +366,8 @@ void cmd_closedloop(const Common& common, const ClosedLoopOptions& opt, const Lq
   o.text << "closed loop on the nonlinear model (parameters: " << s.origin << "), 100 Hz law, model at 1 kHz,\n"
          << "libs/mixer's whole-microsecond pulses, ideal sensing; kick = +" << opt.kick_rad_s
          << " rad/s on one body rate at t = 0, steps of " << opt.step_deg << " deg roll and " << opt.yaw_step_deg_s
-         << " deg/s yaw rate. Plant: " << s.a.rows() << " states" << (s.p.motor_lag ? " (motor lag)" : "")
-         << ", delay " << s.delay_samples << " samples.\n"
+         << " deg/s yaw rate. Plant: " << s.a.rows() << " states" << (s.p.motor_lag ? " (motor lag)" : "") << ", delay "
+         << s.delay_samples << " samples.\n"
          << "Mode groups: attitude (phi theta p q r and rotor speeds), heading (psi), translation (u v w x y z: no "
             "position loop, as in the paper), law (the law's own states).\n";
   json runs_j = json::array();
@@ -360,9 +375,14 @@ void cmd_closedloop(const Common& common, const ClosedLoopOptions& opt, const Lq
     print_run(o.text, r);
     json fl = json::array();
     for (const Flight& f : r.flights) fl.push_back(flight_json(f));
-    runs_j.push_back({{"law", r.name}, {"folder", r.law}, {"realized_order", r.linear.law.A.rows()}, {"markov_error", r.linear.markov_error},
-                      {"attitude_stable", r.linear.attitude_stable}, {"slowest_attitude_s", r.linear.slowest_attitude_s},
-                      {"modes", modes_json(r.linear)}, {"flights", fl}});
+    runs_j.push_back({{"law", r.name},
+                      {"folder", r.law},
+                      {"realized_order", r.linear.law.A.rows()},
+                      {"markov_error", r.linear.markov_error},
+                      {"attitude_stable", r.linear.attitude_stable},
+                      {"slowest_attitude_s", r.linear.slowest_attitude_s},
+                      {"modes", modes_json(r.linear)},
+                      {"flights", fl}});
   }
   o.j = {{"source", s.origin}, {"kick_rad_s", opt.kick_rad_s}, {"runs", runs_j}};
   // The paper: "roll, pitch, and yaw responses are stable and return back to the trim value at
@@ -376,24 +396,30 @@ void cmd_closedloop(const Common& common, const ClosedLoopOptions& opt, const Lq
     const double pitch5 = pid->flights[1].f5.settled ? pid->flights[1].f5.settle_s : INFINITY;
     const double yaw5 = pid->flights[2].f5.settled ? pid->flights[2].f5.settle_s : INFINITY;
     double yaw_angle_peak = 0;
-    for (const auto& x : pid->flights[2].trace.x) yaw_angle_peak = std::max(yaw_angle_peak, std::fabs(x[model::kYaw]) * kDeg);
+    for (const auto& x : pid->flights[2].trace.x)
+      yaw_angle_peak = std::max(yaw_angle_peak, std::fabs(x[model::kYaw]) * kDeg);
     const double yaw_angle_end = pid->flights[2].trace.x.back()[model::kYaw] * kDeg;
     const bool within = pid->linear.attitude_stable && roll5 <= 1.2 && pitch5 <= 1.2 && yaw5 <= 1.2;
     o.text << "\nverdict on the paper's claim (roll, pitch and yaw return to trim within about 1 s, its PID gains): "
-           << (within ? "holds" : "does not hold") << " on this model: after the kicks roll and pitch are within 5 % of "
+           << (within ? "holds" : "does not hold")
+           << " on this model: after the kicks roll and pitch are within 5 % of "
            << "their peak after " << fmt("%.2f", roll5) << " s and " << fmt("%.2f", pitch5) << " s, the yaw rate after "
            << fmt("%.2f", yaw5) << " s. The yaw angle swings to " << fmt("%.1f", yaw_angle_peak) << " deg and is "
-           << fmt("%.2f", yaw_angle_end) << " deg at the end: the yaw PI's integral of the rate error is the heading "
+           << fmt("%.2f", yaw_angle_end)
+           << " deg at the end: the yaw PI's integral of the rate error is the heading "
               "change, so it restores the heading after a rate disturbance, but nothing holds a heading disturbed by "
               "itself (the neutral 'heading' mode at z = 1 above; there is no heading loop).\n";
-    o.j["paper_claim"] = {{"holds", within}, {"roll_settle_5pct_s", roll5}, {"pitch_settle_5pct_s", pitch5},
-                          {"yaw_rate_settle_5pct_s", yaw5}, {"yaw_angle_peak_deg", yaw_angle_peak},
+    o.j["paper_claim"] = {{"holds", within},
+                          {"roll_settle_5pct_s", roll5},
+                          {"pitch_settle_5pct_s", pitch5},
+                          {"yaw_rate_settle_5pct_s", yaw5},
+                          {"yaw_angle_peak_deg", yaw_angle_peak},
                           {"yaw_angle_end_deg", yaw_angle_end}};
   }
   if (!opt.plot.empty()) {
     plot::Figure fig;
     fig.title = "Closed loop on the nonlinear model, libs/control's laws";
-    const char* panels[4] = {"roll after a +" , "pitch after a +", "yaw rate after a +", "roll step"};
+    const char* panels[4] = {"roll after a +", "pitch after a +", "yaw rate after a +", "roll step"};
     const char* units[4] = {"deg", "deg", "deg/s", "deg"};
     const int cases[4] = {0, 1, 2, 3};
     for (int pnl = 0; pnl < 4; ++pnl) {

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // closed_loop_cmd.h - the quad-model subcommands that fly libs/control's laws on the model.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "laws.h"
 
 #include <memory>
@@ -30,8 +31,8 @@ template <typename... Laws>
 struct Registry {
   static model::LawFactory find(const std::string& name) {
     model::LawFactory found;
-    const bool hits[] = {(name == control::RegisteredLaw<Laws>::folder() ? (found = contract_factory<Laws>(), true)
-                                                                          : false)...};
+    const bool hits[] = {
+        (name == control::RegisteredLaw<Laws>::folder() ? (found = contract_factory<Laws>(), true) : false)...};
     (void)hits;
     return found;
   }

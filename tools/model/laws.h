@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // laws.h - libs/control's laws and libs/mixer bound to the model's closed-loop callables: the
 // analysis flies the library's own code, not a copy of it.
 #pragma once

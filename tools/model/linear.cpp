@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "linear.h"
 
 #include <cmath>
@@ -46,9 +47,11 @@ bool hover_trim(const Params& p, double altitude_m, Trim* trim, std::string* err
   t.iterations = it;
   t.rotor_rad_s = to_rotors(o);
   t.residual = derivative12(p, t.x, t.rotor_rad_s).cwiseAbs().maxCoeff();
-  if (!(t.residual < 1e-9)) return fail(error, "hover trim did not converge (residual " + std::to_string(t.residual) + ")");
+  if (!(t.residual < 1e-9))
+    return fail(error, "hover trim did not converge (residual " + std::to_string(t.residual) + ")");
   for (int i = 0; i < 4; ++i) {
-    if (o[i] >= p.max_rotor_speed_rad_s()) return fail(error, "hover needs more than full pulse on motor " + std::to_string(i + 1));
+    if (o[i] >= p.max_rotor_speed_rad_s())
+      return fail(error, "hover needs more than full pulse on motor " + std::to_string(i + 1));
     t.pulse_us[i] = esc_pulse_us(p, o[i]);
     if (t.pulse_us[i] < p.motor_start_pulse_us) {
       return fail(error, "hover needs a pulse below motor start on motor " + std::to_string(i + 1));
@@ -200,15 +203,15 @@ void c2d_zoh(const MatrixXd& a, const MatrixXd& b, double dt, MatrixXd* ad, Matr
   *bd = e.topRightCorner(n, m);
 }
 
-Response linear_pulse_response(const MatrixXd& a, const MatrixXd& b, int input, double amplitude,
-                               double pulse_s, double dt_s, double t_end_s) {
+Response linear_pulse_response(const MatrixXd& a, const MatrixXd& b, int input, double amplitude, double pulse_s,
+                               double dt_s, double t_end_s) {
   VectorXd u = VectorXd::Zero(b.cols());
   u[input] = amplitude;
   return linear_pulse_response(a, b, u, pulse_s, dt_s, t_end_s);
 }
 
-Response linear_pulse_response(const MatrixXd& a, const MatrixXd& b, const VectorXd& input,
-                               double pulse_s, double dt_s, double t_end_s) {
+Response linear_pulse_response(const MatrixXd& a, const MatrixXd& b, const VectorXd& input, double pulse_s, double dt_s,
+                               double t_end_s) {
   MatrixXd ad, bd;
   c2d_zoh(a, b, dt_s, &ad, &bd);
   Response r;
@@ -252,9 +255,7 @@ Response nonlinear_pulse_response(const Params& p, const Trim& trim, const Pulse
   return r;
 }
 
-std::vector<std::string> state_labels() {
-  return {"u", "v", "w", "p", "q", "r", "x", "y", "z", "phi", "theta", "psi"};
-}
+std::vector<std::string> state_labels() { return {"u", "v", "w", "p", "q", "r", "x", "y", "z", "phi", "theta", "psi"}; }
 
 std::string format_matrix(const MatrixXd& m, const std::vector<std::string>& row_labels,
                           const std::vector<std::string>& col_labels, int width, int precision) {

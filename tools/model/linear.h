@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // linear.h - hover trim, numerical linearization and the open-loop analysis tools (eigenvalues,
 // controllability, zero-order-hold discretization, impulse responses).
 #pragma once
@@ -18,12 +19,12 @@ using Eigen::VectorXd;
 using Vec4 = Eigen::Vector4d;
 
 struct Trim {
-  Vec12 x = Vec12::Zero();   // level, still, heading north, at the requested altitude
+  Vec12 x = Vec12::Zero();  // level, still, heading north, at the requested altitude
   Rotors rotor_rad_s{};
   Pulses pulse_us{};
   VirtualInputs u;
-  double residual = 0;       // max |x'| of the 12-state right-hand side at the trim
-  int iterations = 0;        // Newton iterations taken
+  double residual = 0;  // max |x'| of the 12-state right-hand side at the trim
+  int iterations = 0;   // Newton iterations taken
 };
 
 // Level hover: the four rotor speeds that zero w', p', q', r' (Newton from the closed form
@@ -40,13 +41,13 @@ struct InputMap {
   std::function<Rotors(const Vec4&)> to_rotors;
   Vec4 at_trim = Vec4::Zero();
 };
-InputMap rotor_speed_inputs(const Trim& trim);                      // O1..O4, rad/s
-InputMap pulse_inputs(const Params& p, const Trim& trim);           // ESC pulses, us
+InputMap rotor_speed_inputs(const Trim& trim);                        // O1..O4, rad/s
+InputMap pulse_inputs(const Params& p, const Trim& trim);             // ESC pulses, us
 InputMap physical_virtual_inputs(const Params& p, const Trim& trim);  // U1 N, U2..U4 N m (the paper's B)
 
 struct Linear {
-  MatrixXd A;   // 12 x 12
-  MatrixXd B;   // 12 x 4
+  MatrixXd A;  // 12 x 12
+  MatrixXd B;  // 12 x 4
   Vec12 x0;
   Vec4 u0;
   std::string input_name;
@@ -81,11 +82,11 @@ struct Response {
   std::vector<double> t_s;
   std::vector<VectorXd> x;
 };
-Response linear_pulse_response(const MatrixXd& a, const MatrixXd& b, int input, double amplitude,
-                               double pulse_s, double dt_s, double t_end_s);
+Response linear_pulse_response(const MatrixXd& a, const MatrixXd& b, int input, double amplitude, double pulse_s,
+                               double dt_s, double t_end_s);
 // The same for an input vector (e.g. a differential pulse on several motors).
-Response linear_pulse_response(const MatrixXd& a, const MatrixXd& b, const VectorXd& input,
-                               double pulse_s, double dt_s, double t_end_s);
+Response linear_pulse_response(const MatrixXd& a, const MatrixXd& b, const VectorXd& input, double pulse_s, double dt_s,
+                               double t_end_s);
 
 // The nonlinear model's response to a pulse-width pulse: from the trim, pulses trim + delta_us
 // for pulse_s, then the trim pulses again, integrated at dt_s (RK4) and sampled every sample_s

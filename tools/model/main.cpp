@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // quad-model: the quadcopter model's analysis tool. Subcommands print a human-readable report
 // on stdout; --json FILE writes the same figures as JSON ("-" = stdout, instead of the text);
 // --plot FILE.png draws what is better looked at than read. Errors: one line on stderr, exit 1
@@ -21,13 +22,13 @@
 
 #include "cli_common.h"
 #include "closed_loop_cmd.h"
-#include "predict_cmd.h"
 #include "laws.h"
 #include "linear.h"
 #include "model.h"
 #include "paper.h"
 #include "params.h"
 #include "plot.h"
+#include "predict_cmd.h"
 #include "riccati.h"
 
 namespace {
@@ -62,7 +63,8 @@ void cmd_params(const Common& c) {
          << "  hover pulse              = " << fmt("%.1f", hover_pulse) << " us\n"
          << "  thrust to weight         = " << fmt("%.2f", tw) << "\n"
          << "  shaft power at hover     = " << fmt("%.0f", shaft_hover_w) << " W (4 rotors)\n"
-         << "  roll torque, +-100 us    = " << fmt("%.3f", roll_torque_100us) << " N m (left pair up, right pair down)\n";
+         << "  roll torque, +-100 us    = " << fmt("%.3f", roll_torque_100us)
+         << " N m (left pair up, right pair down)\n";
   o.j = {{"source", origin},
          {"params", keys},
          {"derived",
@@ -127,11 +129,12 @@ void cmd_linearize(const Common& c, const std::string& input) {
   Out o;
   o.text << "linearized at hover (central differences), x = [u v w p q r x y z phi theta psi] (body z down),\n"
          << "inputs: " << map.name << " [" << map.units[0] << (map.units[1] != map.units[0] ? ", " + map.units[1] : "")
-         << "]\n\nA =\n" << model::format_matrix(lin.A, states, states)
-         << "\nB =\n" << model::format_matrix(lin.B, states, in, 12, 5)
-         << "\neigenvalues of A:\n" << eig_text(model::eigenvalues(lin.A));
-  o.j = {{"state", states}, {"input", in}, {"input_kind", map.name}, {"A", to_json(lin.A)},
-         {"B", to_json(lin.B)}, {"eigenvalues", eig_json(model::eigenvalues(lin.A))}};
+         << "]\n\nA =\n"
+         << model::format_matrix(lin.A, states, states) << "\nB =\n"
+         << model::format_matrix(lin.B, states, in, 12, 5) << "\neigenvalues of A:\n"
+         << eig_text(model::eigenvalues(lin.A));
+  o.j = {{"state", states},     {"input", in},         {"input_kind", map.name},
+         {"A", to_json(lin.A)}, {"B", to_json(lin.B)}, {"eigenvalues", eig_json(model::eigenvalues(lin.A))}};
   o.finish(c);
 }
 
@@ -152,10 +155,11 @@ void cmd_compare(const Common& c) {
          << "(ours is z down: v w q r y z theta psi and U3 U4 change sign, paper.h), inputs U1 in N and\n"
          << "U2..U4 in N m of Eq. (2). The paper's printed state vector [X Y Z U V W phi theta psi P Q R]\n"
          << "does not match its own A (rows 7-12 integrate rows 1-6).\n\n"
-         << "paper A =\n" << model::format_matrix(model::paper_printed_a(), states, states, 8, 4)
-         << "\nours A =\n" << model::format_matrix(a, states, states, 8, 4)
-         << "\npaper B =\n" << model::format_matrix(model::paper_printed_b(), states, in, 10, 6)
-         << "\nours B =\n" << model::format_matrix(b, states, in, 10, 6) << "\n"
+         << "paper A =\n"
+         << model::format_matrix(model::paper_printed_a(), states, states, 8, 4) << "\nours A =\n"
+         << model::format_matrix(a, states, states, 8, 4) << "\npaper B =\n"
+         << model::format_matrix(model::paper_printed_b(), states, in, 10, 6) << "\nours B =\n"
+         << model::format_matrix(b, states, in, 10, 6) << "\n"
          << diffs.size() << " entries differ (|ours - paper| > 1e-3 max(1, |paper|)):\n";
   json list = json::array();
   for (const auto& d : diffs) {
@@ -163,11 +167,16 @@ void cmd_compare(const Common& c) {
     std::snprintf(head, sizeof head, "  %s(%s,%s): paper %g, ours %.6g\n", d.matrix.c_str(), d.row_label.c_str(),
                   d.col_label.c_str(), d.paper + 0.0, d.ours + 0.0);  // + 0.0: no "-0"
     o.text << head << "      " << d.reason << "\n";
-    list.push_back({{"matrix", d.matrix}, {"row", d.row_label}, {"col", d.col_label}, {"paper", d.paper},
-                    {"ours", d.ours}, {"reason", d.reason}});
+    list.push_back({{"matrix", d.matrix},
+                    {"row", d.row_label},
+                    {"col", d.col_label},
+                    {"paper", d.paper},
+                    {"ours", d.ours},
+                    {"reason", d.reason}});
   }
-  o.j = {{"source", origin}, {"A_paper", to_json(model::paper_printed_a())}, {"A_ours", to_json(a)},
-         {"B_paper", to_json(model::paper_printed_b())}, {"B_ours", to_json(b)}, {"differences", list}};
+  o.j = {{"source", origin},     {"A_paper", to_json(model::paper_printed_a())},
+         {"A_ours", to_json(a)}, {"B_paper", to_json(model::paper_printed_b())},
+         {"B_ours", to_json(b)}, {"differences", list}};
   o.finish(c);
 }
 
@@ -200,7 +209,8 @@ void cmd_openloop(const Common& c, double impulse_us, double impulse_s, double s
     int state;
   } axes[2] = {{"roll", roll_d, model::kRoll}, {"pitch", pitch_d, model::kPitch}};
   plot::Figure fig;
-  fig.title = "Open-loop pulse responses at hover (+-" + fmt("%g", impulse_us) + " us for " + fmt("%g", impulse_s) + " s)";
+  fig.title =
+      "Open-loop pulse responses at hover (+-" + fmt("%g", impulse_us) + " us for " + fmt("%g", impulse_s) + " s)";
   json axes_j = json::array();
   const double deg = 180 / M_PI;
   for (const Axis& ax : axes) {
@@ -224,13 +234,18 @@ void cmd_openloop(const Common& c, double impulse_us, double impulse_s, double s
     o.text << ax.name << " pulse: " << ax.name << " after " << seconds << " s = " << fmt("%.1f", lin_end)
            << " deg (linear), " << fmt("%.1f", non_end) << " deg (nonlinear); rate after the pulse "
            << fmt("%.4f", rate) << " rad/s, constant (no damping of the rates)"
-           << (std::fabs(lin_end) > 90 && ax.state == model::kPitch ? "; the nonlinear pitch folds back past 90 deg (ZYX Euler angles)" : "")
+           << (std::fabs(lin_end) > 90 && ax.state == model::kPitch
+                   ? "; the nonlinear pitch folds back past 90 deg (ZYX Euler angles)"
+                   : "")
            << "\n"
            << "  over 20 deg " << (cross >= 0 ? "after " + fmt("%.2f", cross) + " s" : std::string("not reached"))
            << " (nonlinear); the smallest pulse reaching 20 deg in " << seconds << " s: " << fmt("%.3g", needed)
            << " us s (e.g. +-" << fmt("%.2g", needed / 0.01) << " us for one 10 ms loop)\n";
-    axes_j.push_back({{"axis", ax.name}, {"angle_end_linear_deg", lin_end}, {"angle_end_nonlinear_deg", non_end},
-                      {"rate_after_pulse_rad_s", rate}, {"time_over_20deg_s", cross},
+    axes_j.push_back({{"axis", ax.name},
+                      {"angle_end_linear_deg", lin_end},
+                      {"angle_end_nonlinear_deg", non_end},
+                      {"rate_after_pulse_rad_s", rate},
+                      {"time_over_20deg_s", cross},
                       {"pulse_area_for_20deg_us_s", needed}});
     plot::Panel panel;
     panel.title = std::string(ax.name) + " angle";
@@ -250,16 +265,23 @@ void cmd_openloop(const Common& c, double impulse_us, double impulse_s, double s
     panel.series = {sl, sn};
     fig.panels.push_back(panel);
   }
-  const bool claim = axes_j[0]["angle_end_linear_deg"].get<double>() > 20 && axes_j[1]["angle_end_linear_deg"].get<double>() > 20;
+  const bool claim =
+      axes_j[0]["angle_end_linear_deg"].get<double>() > 20 && axes_j[1]["angle_end_linear_deg"].get<double>() > 20;
   o.text << "\nverdict on the paper (\"roll and pitch angles increase over 20 degrees in 10 seconds because the "
             "roll and pitch rates do not stabilize after an impulse\"): "
          << (claim ? "reproduced" : "not reproduced with this pulse")
          << ". At hover the attitude is a pure double integrator (all 12 eigenvalues at 0 but the drag "
             "poles of u v w): a pulse leaves a constant rate, so the angle grows linearly without bound for "
             "any pulse; 20 deg in 10 s is a statement about the pulse size, not the dynamics.\n";
-  o.j = {{"source", origin}, {"eigenvalues", eig_json(ev)}, {"controllability_rank", rank},
-         {"controllability_sv_ratio", sv}, {"impulse_us", impulse_us}, {"impulse_s", impulse_s},
-         {"seconds", seconds}, {"axes", axes_j}, {"paper_claim_reproduced", claim}};
+  o.j = {{"source", origin},
+         {"eigenvalues", eig_json(ev)},
+         {"controllability_rank", rank},
+         {"controllability_sv_ratio", sv},
+         {"impulse_us", impulse_us},
+         {"impulse_s", impulse_s},
+         {"seconds", seconds},
+         {"axes", axes_j},
+         {"paper_claim_reproduced", claim}};
   if (!plot_path.empty()) {
     std::string err;
     if (!plot::render_png(o.files.stage(plot_path), fig, &err)) throw Failure(err);
@@ -320,17 +342,23 @@ void cmd_bench(const Common& c, double seconds, int repeats) {
          << fmt("%.1f", 1e9 * dt / median) << " ns per step\n  (per wall-clock second: " << fmt("%.0f", wall_median)
          << "x; the difference is other load on the machine)\n  goal: 10000x on one core -> "
          << (median >= 10000 ? "met" : "NOT met") << "\n";
-  o.j = {{"realtime_factor_median", median}, {"realtime_factor_wall_median", wall_median}, {"realtime_factor_best", factors.back()},
-         {"realtime_factor_worst", factors.front()}, {"ns_per_step", 1e9 * dt / median},
-         {"simulated_s", seconds}, {"repeats", repeats}, {"checksum", checksum}};
+  o.j = {{"realtime_factor_median", median},
+         {"realtime_factor_wall_median", wall_median},
+         {"realtime_factor_best", factors.back()},
+         {"realtime_factor_worst", factors.front()},
+         {"ns_per_step", 1e9 * dt / median},
+         {"simulated_s", seconds},
+         {"repeats", repeats},
+         {"checksum", checksum}};
   o.finish(c);
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"quad-model: the quadcopter's 6-DOF model, hover trim, linearization against the paper, open- and "
-               "closed-loop analysis, LQR gains"};
+  CLI::App app{
+      "quad-model: the quadcopter's 6-DOF model, hover trim, linearization against the paper, open- and "
+      "closed-loop analysis, LQR gains"};
   app.set_version_flag("--version", QUAD_TOOL_VERSION);
   app.require_subcommand(1);
   Common common;
@@ -353,7 +381,8 @@ int main(int argc, char** argv) {
   add_common(lin);
   lin->add_option("--input", input, "what B is with respect to: pulse (us), rotor (rad/s), virtual (U1 N, U2..U4 N m)")
       ->capture_default_str();
-  auto* cmp = app.add_subcommand("compare-paper", "side by side with the paper's printed A and B, every difference and why");
+  auto* cmp =
+      app.add_subcommand("compare-paper", "side by side with the paper's printed A and B, every difference and why");
   add_common(cmp);
   double impulse_us = 10, impulse_s = 0.01, seconds = 10;
   std::string plot_path;
@@ -372,7 +401,8 @@ int main(int argc, char** argv) {
 
   cli::LqrOptions lqr_opt;
   auto add_lqr = [&](CLI::App* sub) {
-    sub->add_option("--q", lqr_opt.q, "LQR state weights on roll,pitch,yaw_err,p,q,r (continuous cost)")->capture_default_str();
+    sub->add_option("--q", lqr_opt.q, "LQR state weights on roll,pitch,yaw_err,p,q,r (continuous cost)")
+        ->capture_default_str();
     sub->add_option("--r", lqr_opt.r, "LQR input weights on U2,U3,U4 (normalized)")->capture_default_str();
     sub->add_flag("--continuous", lqr_opt.continuous, "continuous-time design (default: discrete at 100 Hz)");
   };
@@ -381,7 +411,8 @@ int main(int argc, char** argv) {
   add_lqr(lqr);
   lqr->add_option("--header", lqr_opt.header, "write the gain header (state_feedback_gains.h, format 1) here");
   cli::ClosedLoopOptions cl_opt;
-  auto* cl = app.add_subcommand("closedloop", "libs/control's laws on the model: poles, responses, verdict on the paper's claim");
+  auto* cl = app.add_subcommand("closedloop",
+                                "libs/control's laws on the model: poles, responses, verdict on the paper's claim");
   add_common(cl);
   add_lqr(cl);
   cl->add_option("--kick", cl_opt.kick_rad_s, "initial body-rate kick, rad/s")->capture_default_str();
@@ -391,23 +422,31 @@ int main(int argc, char** argv) {
   cl->add_option("--plot", cl_opt.plot, "write the responses of every law flown on one PNG");
   std::vector<std::string> law_choices = cli::registered_laws();
   law_choices.push_back("all");
-  cl->add_option("--law", cl_opt.law, "a law of libs/control/laws, or all (default: " + cli::active_law() + ", the firmware's)")
+  cl->add_option("--law", cl_opt.law,
+                 "a law of libs/control/laws, or all (default: " + cli::active_law() + ", the firmware's)")
       ->check(CLI::IsMember(law_choices));
 
   cli::PredictOptions pr_opt;
-  auto* pr = app.add_subcommand("predict", "the frequency response a flight chirp should measure: the firmware's sweep "
-                                           "through the closed loop with the estimator, estimated as quad-sysid does");
+  auto* pr = app.add_subcommand("predict",
+                                "the frequency response a flight chirp should measure: the firmware's sweep "
+                                "through the closed loop with the estimator, estimated as quad-sysid does");
   add_common(pr);
   pr->add_option("--law", pr_opt.law, "a law of libs/control/laws (default: " + cli::active_law() + ")")
       ->check(CLI::IsMember(cli::registered_laws()));
-  pr->add_option("--axis", pr_opt.axis, "roll, pitch or yaw")->check(CLI::IsMember({"roll", "pitch", "yaw"}))->capture_default_str();
+  pr->add_option("--axis", pr_opt.axis, "roll, pitch or yaw")
+      ->check(CLI::IsMember({"roll", "pitch", "yaw"}))
+      ->capture_default_str();
   pr->add_option("--w-min", pr_opt.w_min_rad_s, "sweep start, rad/s")->check(cli_io::above(0))->capture_default_str();
   pr->add_option("--w-max", pr_opt.w_max_rad_s, "sweep end, rad/s")->check(cli_io::above(0))->capture_default_str();
   pr->add_option("--sweep-s", pr_opt.sweep_s, "sweep length, s")->check(cli_io::within(5, 1000))->capture_default_str();
-  pr->add_option("--amplitude", pr_opt.amplitude, "rad (roll/pitch setpoint), rad/s (yaw) or U")->check(cli_io::above(0))->capture_default_str();
+  pr->add_option("--amplitude", pr_opt.amplitude, "rad (roll/pitch setpoint), rad/s (yaw) or U")
+      ->check(cli_io::above(0))
+      ->capture_default_str();
   pr->add_flag("--virtual", pr_opt.virtual_command, "inject at U2..U4 (bare airframe) instead of the setpoint");
   pr->add_flag("--ideal", pr_opt.ideal, "the law sees the true state (no estimator)");
-  pr->add_option("--compute-delay", pr_opt.compute_delay_s, "sensors read to ESC pulse, s")->check(cli_io::at_least(0))->capture_default_str();
+  pr->add_option("--compute-delay", pr_opt.compute_delay_s, "sensors read to ESC pulse, s")
+      ->check(cli_io::at_least(0))
+      ->capture_default_str();
   pr->add_option("--csv", pr_opt.csv, "write the flown record (the log's column names) here");
 
   // A word that is no subcommand: say so (CLI11 would only say one is required).

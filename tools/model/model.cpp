@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "model.h"
 
 #include <algorithm>
@@ -44,12 +45,12 @@ using Raw = Quadcopter::Raw;
 // What the rotors do to the body, pre-divided by mass and inertia: computed once per distinct
 // set of rotor speeds in an RK4 step (three, not four: the two midpoint stages share one).
 struct RotorEffect {
-  double thrust_m;    // U1 / m
-  double roll_acc;    // U2 / Ixx
-  double pitch_acc;   // U3 / Iyy
-  double yaw_acc;     // U4 / Izz
-  double gyro_x;      // J Or / Ixx
-  double gyro_y;      // J Or / Iyy
+  double thrust_m;   // U1 / m
+  double roll_acc;   // U2 / Ixx
+  double pitch_acc;  // U3 / Iyy
+  double yaw_acc;    // U4 / Izz
+  double gyro_x;     // J Or / Ixx
+  double gyro_y;     // J Or / Iyy
 };
 
 QUAD_INLINE RotorEffect rotor_effect(const Coeffs& c, const double* o) {
@@ -96,9 +97,9 @@ QUAD_INLINE void rigid_body_derivative(const Coeffs& c, const double* s, const R
 Eigen::Matrix3d rotation_of(const double* q) {
   const double qw = q[0], qx = q[1], qy = q[2], qz = q[3];
   Eigen::Matrix3d m;
-  m << 1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy - qw * qz), 2 * (qx * qz + qw * qy),
-       2 * (qx * qy + qw * qz), 1 - 2 * (qx * qx + qz * qz), 2 * (qy * qz - qw * qx),
-       2 * (qx * qz - qw * qy), 2 * (qy * qz + qw * qx), 1 - 2 * (qx * qx + qy * qy);
+  m << 1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy - qw * qz), 2 * (qx * qz + qw * qy), 2 * (qx * qy + qw * qz),
+      1 - 2 * (qx * qx + qz * qz), 2 * (qy * qz - qw * qx), 2 * (qx * qz - qw * qy), 2 * (qy * qz + qw * qx),
+      1 - 2 * (qx * qx + qy * qy);
   return m;
 }
 
@@ -164,12 +165,11 @@ double gyro_residual_rad_s(const Params& p, const Rotors& o) {
 }
 
 Eigen::Matrix3d rotation_body_to_ned(double roll, double pitch, double yaw) {
-  const double cr = std::cos(roll), sr = std::sin(roll), cp = std::cos(pitch), sp = std::sin(pitch),
-               cy = std::cos(yaw), sy = std::sin(yaw);
+  const double cr = std::cos(roll), sr = std::sin(roll), cp = std::cos(pitch), sp = std::sin(pitch), cy = std::cos(yaw),
+               sy = std::sin(yaw);
   Eigen::Matrix3d r;
-  r << cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr,
-       sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr,
-       -sp, cp * sr, cp * cr;
+  r << cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr, sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr,
+      -sp, cp * sr, cp * cr;
   return r;
 }
 
@@ -201,10 +201,10 @@ Vec12 derivative12(const Params& params, const Vec12& x, const Rotors& rotor_rad
 }
 
 Eigen::Vector4d quaternion_from_euler(double roll, double pitch, double yaw) {
-  const double cr = std::cos(roll / 2), sr = std::sin(roll / 2), cp = std::cos(pitch / 2),
-               sp = std::sin(pitch / 2), cy = std::cos(yaw / 2), sy = std::sin(yaw / 2);
-  return Eigen::Vector4d(cr * cp * cy + sr * sp * sy, sr * cp * cy - cr * sp * sy,
-                         cr * sp * cy + sr * cp * sy, cr * cp * sy - sr * sp * cy);
+  const double cr = std::cos(roll / 2), sr = std::sin(roll / 2), cp = std::cos(pitch / 2), sp = std::sin(pitch / 2),
+               cy = std::cos(yaw / 2), sy = std::sin(yaw / 2);
+  return Eigen::Vector4d(cr * cp * cy + sr * sp * sy, sr * cp * cy - cr * sp * sy, cr * sp * cy + sr * cp * sy,
+                         cr * cp * sy - sr * sp * cy);
 }
 
 Eigen::Vector3d euler_from_quaternion(const Eigen::Vector4d& q) {
@@ -243,9 +243,7 @@ void Quadcopter::reset(const Vec12& x, const Rotors& rotor_rad_s) {
   if (params_.sensor_delay_s > 0) history_.push_back(Snapshot{t_s_, s_, cmd_now_, on_ground_});
 }
 
-void Quadcopter::reset_on_ground() {
-  reset(Vec12::Zero(), Rotors{});
-}
+void Quadcopter::reset_on_ground() { reset(Vec12::Zero(), Rotors{}); }
 
 void Quadcopter::set_pulses_us(const Pulses& pulse_us) {
   Rotors cmd;
@@ -366,8 +364,8 @@ void Quadcopter::step(double dt_s) {
   for (int k = 0; k < params_.substeps; ++k) rk4(h, cmd);
   // Renormalize: |q| drifts by O(h^5) per step, so one Newton step of 1/sqrt(n2) from 1 is
   // exact to O(h^10) and needs neither a square root nor a division.
-  const double n2 = s_[kRawQw] * s_[kRawQw] + s_[kRawQx] * s_[kRawQx] + s_[kRawQy] * s_[kRawQy] +
-                    s_[kRawQz] * s_[kRawQz];
+  const double n2 =
+      s_[kRawQw] * s_[kRawQw] + s_[kRawQx] * s_[kRawQx] + s_[kRawQy] * s_[kRawQy] + s_[kRawQz] * s_[kRawQz];
   const double inv_n = 1.5 - 0.5 * n2;
   for (int i = kRawQw; i <= kRawQz; ++i) s_[i] *= inv_n;
   t_s_ += dt_s;
@@ -422,9 +420,7 @@ Vec12 Quadcopter::state_of(const Raw& s) {
   return x;
 }
 
-Output Quadcopter::output() const {
-  return make_output(Snapshot{t_s_, s_, cmd_now_, on_ground_});
-}
+Output Quadcopter::output() const { return make_output(Snapshot{t_s_, s_, cmd_now_, on_ground_}); }
 
 Output Quadcopter::sensed_output() const {
   if (params_.sensor_delay_s > 0 && !history_.empty()) return make_output(history_.front());

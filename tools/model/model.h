@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // model.h - the quadcopter's 6-DOF nonlinear model (Bresciani 2008, as the paper's Eq. (1)-(2)
 // with the corrections of ../shared/paper/NOTES.md), driven by the four ESC pulses.
 //
@@ -121,8 +122,26 @@ class Quadcopter {
 
   // Raw integrator state, for tests and the simulator's own checks: NED velocity, body rates,
   // NED position, quaternion (body to NED), rotor speeds.
-  enum RawIndex : int { kRawVn, kRawVe, kRawVd, kRawP, kRawQ, kRawR, kRawX, kRawY, kRawZ,
-                        kRawQw, kRawQx, kRawQy, kRawQz, kRawO1, kRawO2, kRawO3, kRawO4, kRawCount };
+  enum RawIndex : int {
+    kRawVn,
+    kRawVe,
+    kRawVd,
+    kRawP,
+    kRawQ,
+    kRawR,
+    kRawX,
+    kRawY,
+    kRawZ,
+    kRawQw,
+    kRawQx,
+    kRawQy,
+    kRawQz,
+    kRawO1,
+    kRawO2,
+    kRawO3,
+    kRawO4,
+    kRawCount
+  };
   using Raw = std::array<double, kRawCount>;
   const Raw& raw() const { return s_; }
   static Vec12 state_of(const Raw& raw);
@@ -164,10 +183,10 @@ class Quadcopter {
   double t_s_ = 0;
   bool on_ground_ = false;
   double touchdown_speed_m_s_ = 0;
-  Rotors cmd_now_{};                 // the command the rotors see now
+  Rotors cmd_now_{};                  // the command the rotors see now
   double lag_h_ = -1, lag_half_ = 0;  // cached exp(-h / (2 tau)) for the last step size
-  std::deque<Command> pending_;      // actuator delay line
-  std::deque<Snapshot> history_;     // sensor delay line
+  std::deque<Command> pending_;       // actuator delay line
+  std::deque<Snapshot> history_;      // sensor delay line
 };
 
 // Quaternion (w, x, y, z; body to NED) from ZYX Euler angles and back.

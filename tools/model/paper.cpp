@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "paper.h"
 
 #include <cmath>
@@ -28,8 +29,9 @@ std::string reason_for(const Params& p, const std::string& m, int i, int j, doub
       const double implied_table = std::fabs(paper) * inertia / p.rotor_inertia_kg_m2;
       const double implied_b = std::fabs(paper) * 0.081 / p.rotor_inertia_kg_m2;
       return "gyroscopic J Or / I: the residual Or = O1 - O2 + O3 - O4 is 0 at a balanced hover; "
-             "|" + num(paper, 3) + "| implies Or = " + num(implied_table, 3) +
-             " rad/s with the table's J and I, or " + num(implied_b, 3) +
+             "|" +
+             num(paper, 3) + "| implies Or = " + num(implied_table, 3) + " rad/s with the table's J and I, or " +
+             num(implied_b, 3) +
              " rad/s with the I = 0.081 kg m^2 of the printed B, about one rotor's hover speed at the "
              "table's b (a residual that does not cancel)";
     }
@@ -58,8 +60,10 @@ std::string reason_for(const Params& p, const std::string& m, int i, int j, doub
            (i == kP ? "Ixx" : "Iyy") + " is " + num(inertia, 4) + " kg m^2 (1/I = " + num(1 / inertia, 5) + ")";
   }
   if (i == kR && j == 3) {
-    return "1/Izz: the printed " + num(paper, 5) + " = 1/" + num(1 / paper, 4) + " kg m^2 (numerically 100 J_TP), "
-           "the table's Izz is " + num(p.izz_kg_m2, 4) + " kg m^2 (1/Izz = " + num(1 / p.izz_kg_m2, 5) + ")";
+    return "1/Izz: the printed " + num(paper, 5) + " = 1/" + num(1 / paper, 4) +
+           " kg m^2 (numerically 100 J_TP), "
+           "the table's Izz is " +
+           num(p.izz_kg_m2, 4) + " kg m^2 (1/Izz = " + num(1 / p.izz_kg_m2, 5) + ")";
   }
   return "input coupling at a non-hover trim point";
 }

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // paper.h - the paper's printed A and B (Eq. "Eqn.AB") and the side-by-side comparison.
 //
 // Frame: the paper's Eq. (1) is written in a z-up body frame (x forward, y left, z up, as

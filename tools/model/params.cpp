@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "params.h"
 
 #include "cli_io.h"
@@ -95,9 +96,7 @@ std::string fmt(double v) {
 
 }  // namespace
 
-double Params::max_rotor_speed_rad_s() const {
-  return std::sqrt(max_thrust_per_motor_n / thrust_factor_n_s2);
-}
+double Params::max_rotor_speed_rad_s() const { return std::sqrt(max_thrust_per_motor_n / thrust_factor_n_s2); }
 
 double Params::hover_rotor_speed_rad_s() const {
   return std::sqrt(mass_kg * gravity_m_s2 / (4.0 * thrust_factor_n_s2));
@@ -135,8 +134,8 @@ bool validate(const Params& p, std::string* error) {
     if (!(c.v >= 0)) return fail(error, std::string(c.key) + " must not be negative, got " + fmt(c.v));
   }
   if (p.moment_arm_factor > 1.0) {
-    return fail(error, "moment_arm_factor must be at most 1 (the arm cannot exceed l), got " +
-                           fmt(p.moment_arm_factor));
+    return fail(error,
+                "moment_arm_factor must be at most 1 (the arm cannot exceed l), got " + fmt(p.moment_arm_factor));
   }
   if (p.actuator_delay_s > 1.0 || p.sensor_delay_s > 1.0) {
     return fail(error, "delays above 1 s are not supported");
@@ -148,8 +147,7 @@ bool validate(const Params& p, std::string* error) {
   }
   if (4.0 * p.max_thrust_per_motor_n <= p.mass_kg * p.gravity_m_s2) {
     return fail(error, "4 * max_thrust_per_motor_n = " + fmt(4.0 * p.max_thrust_per_motor_n) +
-                           " N cannot lift mass_kg * gravity_m_s2 = " +
-                           fmt(p.mass_kg * p.gravity_m_s2) + " N");
+                           " N cannot lift mass_kg * gravity_m_s2 = " + fmt(p.mass_kg * p.gravity_m_s2) + " N");
   }
   if (!(p.esc_min_pulse_us < p.motor_start_pulse_us && p.motor_start_pulse_us < p.esc_max_pulse_us)) {
     return fail(error, "need esc_min_pulse_us < motor_start_pulse_us < esc_max_pulse_us");
@@ -167,8 +165,8 @@ bool validate(const Params& p, std::string* error) {
   return true;
 }
 
-bool parse_params(const std::string& text, const std::string& name, const Params& base, Params* out,
-                  std::string* error, std::vector<std::string>* keys_set) {
+bool parse_params(const std::string& text, const std::string& name, const Params& base, Params* out, std::string* error,
+                  std::vector<std::string>* keys_set) {
   Params p = base;
   std::set<std::string> seen;
   std::istringstream in(text);
@@ -184,7 +182,8 @@ bool parse_params(const std::string& text, const std::string& name, const Params
     if (eq == std::string::npos) return fail(error, where + "expected 'key = value', got " + cli_io::excerpt(line));
     std::string key = trim(line.substr(0, eq));
     std::string value = trim(line.substr(eq + 1));
-    if (key.empty() || value.empty()) return fail(error, where + "expected 'key = value', got " + cli_io::excerpt(line));
+    if (key.empty() || value.empty())
+      return fail(error, where + "expected 'key = value', got " + cli_io::excerpt(line));
     const Entry* entry = nullptr;
     for (const Entry& e : kEntries) {
       if (key == e.key) entry = &e;
@@ -202,7 +201,8 @@ bool parse_params(const std::string& text, const std::string& name, const Params
       }
       case Kind::kSwitch: {
         bool v;
-        if (!parse_switch(value, &v)) return fail(error, where + key + " = " + cli_io::excerpt(value) + " is not on/off");
+        if (!parse_switch(value, &v))
+          return fail(error, where + key + " = " + cli_io::excerpt(value) + " is not on/off");
         p.*(entry->flag) = v;
         break;
       }

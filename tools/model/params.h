@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // params.h - the quadcopter model's physical parameters and switches, read from a small text
 // file of `key = value` lines (units in the key names, `#` starts a comment).
 //
@@ -14,7 +15,7 @@ namespace model {
 
 struct Params {
   // --- rigid body (paper's table "Calculated quadcopter platform parameters") ---
-  double mass_kg = 1.8;              // table: 1800 g
+  double mass_kg = 1.8;  // table: 1800 g
   double ixx_kg_m2 = 7.06e-3;
   double iyy_kg_m2 = 7.06e-3;
   double izz_kg_m2 = 7.865e-3;
@@ -62,18 +63,18 @@ struct Params {
   double motor_start_pulse_us = 1040.0;
 
   // --- switchable extras (the paper's model has none of them) ---
-  bool motor_lag = true;               // first-order motor+ESC lag on the rotor speed
+  bool motor_lag = true;                // first-order motor+ESC lag on the rotor speed
   double motor_time_constant_s = 0.05;  // assumed; not measured in the paper
-  bool linear_drag = true;             // F = -k v on the body velocities, M = -k_rot omega
-  double drag_xy_n_s_m = 0.3;          // assumed: ~20 m/s terminal speed at 20 deg of tilt
+  bool linear_drag = true;              // F = -k v on the body velocities, M = -k_rot omega
+  double drag_xy_n_s_m = 0.3;           // assumed: ~20 m/s terminal speed at 20 deg of tilt
   double drag_z_n_s_m = 0.5;
   double rotational_drag_n_m_s = 0.0;
-  bool ground_contact = true;          // rests on the ground (z = 0) until thrust > weight
-  double actuator_delay_s = 0.0;       // pulses reach the ESCs this much later
-  double sensor_delay_s = 0.0;         // sensed_output() is this old
+  bool ground_contact = true;     // rests on the ground (z = 0) until thrust > weight
+  double actuator_delay_s = 0.0;  // pulses reach the ESCs this much later
+  double sensor_delay_s = 0.0;    // sensed_output() is this old
 
   // --- integration ---
-  int substeps = 1;                    // RK4 steps per step() call
+  int substeps = 1;  // RK4 steps per step() call
 
   // Derived figures.
   double moment_arm_m() const { return arm_length_m * moment_arm_factor; }
@@ -91,8 +92,8 @@ constexpr unsigned long kMaxParamsFileBytes = 1 << 20;
 bool load_params(const std::string& path, const Params& base, Params* out, std::string* error,
                  std::vector<std::string>* keys_set = nullptr);
 // Same, from text (name is used in messages).
-bool parse_params(const std::string& text, const std::string& name, const Params& base,
-                  Params* out, std::string* error, std::vector<std::string>* keys_set = nullptr);
+bool parse_params(const std::string& text, const std::string& name, const Params& base, Params* out, std::string* error,
+                  std::vector<std::string>* keys_set = nullptr);
 
 // Physical sanity: positive mass, inertias, factors; thrust enough to hover; ESC pulses ordered;
 // delays and drag non-negative. One-line reason on failure.

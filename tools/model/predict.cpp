@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "predict.h"
 
 #include <algorithm>
@@ -50,8 +51,9 @@ bool fly_script(const Params& params, const LawStep& law, const MixStep& mix, co
   est.reset(imu_sample(quad.sensed_output()));
   const quad::Setpoints trim_sp = {0, 0, 0, (float)collective};
 
-  out->names = {"t_s", "script", "roll_sp_rad", "pitch_sp_rad", "yaw_rate_sp", "roll_rad", "pitch_rad", "yaw_rad",
-                "p_rad_s", "q_rad_s", "r_rad_s", "u2", "u3", "u4", "true_roll_rad", "true_pitch_rad"};
+  out->names = {"t_s",       "script",  "roll_sp_rad",   "pitch_sp_rad",  "yaw_rate_sp", "roll_rad",
+                "pitch_rad", "yaw_rad", "p_rad_s",       "q_rad_s",       "r_rad_s",     "u2",
+                "u3",        "u4",      "true_roll_rad", "true_pitch_rad"};
   out->columns.assign(out->names.size(), {});
   for (auto& c : out->columns) c.reserve(run.signal.size());
   const long lead = std::lround(run.lead_in_s / loop.loop_dt_s);
@@ -86,9 +88,22 @@ bool fly_script(const Params& params, const LawStep& law, const MixStep& mix, co
       return false;
     }
     if (k >= 0) {
-      const double row[] = {k * loop.loop_dt_s, s, sp.roll_rad, sp.pitch_rad, sp.yaw_rate_rad_s, st.roll_rad,
-                            st.pitch_rad, st.yaw_rad, st.roll_rate_rad_s, st.pitch_rate_rad_s, st.yaw_rate_rad_s,
-                            u.roll, u.pitch, u.yaw, x[kRoll], x[kPitch]};
+      const double row[] = {k * loop.loop_dt_s,
+                            s,
+                            sp.roll_rad,
+                            sp.pitch_rad,
+                            sp.yaw_rate_rad_s,
+                            st.roll_rad,
+                            st.pitch_rad,
+                            st.yaw_rad,
+                            st.roll_rate_rad_s,
+                            st.pitch_rate_rad_s,
+                            st.yaw_rate_rad_s,
+                            u.roll,
+                            u.pitch,
+                            u.yaw,
+                            x[kRoll],
+                            x[kPitch]};
       for (size_t c = 0; c < out->names.size(); ++c) out->columns[c].push_back(row[c]);
     }
     // The pulses of this iteration reach the ESCs compute_delay_s after the sensors were read.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // predict.h - the model's prediction of a flight-test record: a registered law closed around the
 // 6-DOF model the way the firmware closes it, so what the identification measures on a flight
 // can be put beside what the model says it should measure.

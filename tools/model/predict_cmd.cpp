@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "predict_cmd.h"
 
 #include "chirp.h"
@@ -44,7 +45,8 @@ void cmd_predict(const Common& common, const PredictOptions& opt) {
   static const char* out_col[3] = {"roll_rad", "pitch_rad", "r_rad_s"};
   const std::string in = opt.virtual_command ? "script" : in_col[0][axis];
   sysid::FrequencyResponseOptions fo;
-  const sysid::FrequencyResponse fr = sysid::estimate_frequency_response(*tr.column(in), *tr.column(out_col[axis]), dt, fo);
+  const sysid::FrequencyResponse fr =
+      sysid::estimate_frequency_response(*tr.column(in), *tr.column(out_col[axis]), dt, fo);
 
   Out out;
   out.j["law"] = law_name;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "riccati.h"
 
 #include <cmath>
@@ -12,8 +13,7 @@ bool fail(std::string* error, const std::string& why) {
   return false;
 }
 
-bool check_shapes(const MatrixXd& a, const MatrixXd& b, const MatrixXd& q, const MatrixXd& r,
-                  std::string* error) {
+bool check_shapes(const MatrixXd& a, const MatrixXd& b, const MatrixXd& q, const MatrixXd& r, std::string* error) {
   const long n = a.rows(), m = b.cols();
   if (a.cols() != n || b.rows() != n || q.rows() != n || q.cols() != n || r.rows() != m || r.cols() != m) {
     return fail(error, "riccati: A n x n, B n x m, Q n x n, R m x m expected");
@@ -39,20 +39,18 @@ double scale_of(const MatrixXd& q) { return std::max(1.0, q.cwiseAbs().maxCoeff(
 
 }  // namespace
 
-MatrixXd care_residual(const MatrixXd& a, const MatrixXd& b, const MatrixXd& q, const MatrixXd& r,
-                       const MatrixXd& p) {
+MatrixXd care_residual(const MatrixXd& a, const MatrixXd& b, const MatrixXd& q, const MatrixXd& r, const MatrixXd& p) {
   return a.transpose() * p + p * a - p * b * r.llt().solve(b.transpose() * p) + q;
 }
 
-MatrixXd dare_residual(const MatrixXd& a, const MatrixXd& b, const MatrixXd& q, const MatrixXd& r,
-                       const MatrixXd& p) {
+MatrixXd dare_residual(const MatrixXd& a, const MatrixXd& b, const MatrixXd& q, const MatrixXd& r, const MatrixXd& p) {
   const MatrixXd btpa = b.transpose() * p * a;
   const MatrixXd s = r + b.transpose() * p * b;
   return a.transpose() * p * a - btpa.transpose() * s.llt().solve(btpa) + q - p;
 }
 
-bool solve_care(const MatrixXd& a, const MatrixXd& b, const MatrixXd& q, const MatrixXd& r,
-                RiccatiResult* out, std::string* error) {
+bool solve_care(const MatrixXd& a, const MatrixXd& b, const MatrixXd& q, const MatrixXd& r, RiccatiResult* out,
+                std::string* error) {
   if (!check_shapes(a, b, q, r, error)) return false;
   const long n = a.rows();
   const MatrixXd g = b * r.llt().solve(b.transpose());
@@ -64,7 +62,8 @@ bool solve_care(const MatrixXd& a, const MatrixXd& b, const MatrixXd& q, const M
     Eigen::PartialPivLU<MatrixXd> lu(z);
     const double det = lu.determinant();
     if (!std::isfinite(det) || det == 0) {
-      return fail(error, "riccati: the Hamiltonian has eigenvalues on the imaginary axis (not stabilizable or not detectable)");
+      return fail(
+          error, "riccati: the Hamiltonian has eigenvalues on the imaginary axis (not stabilizable or not detectable)");
     }
     // Determinant scaling speeds the early iterations; dropped near convergence.
     double c = std::pow(std::fabs(det), -1.0 / static_cast<double>(2 * n));
@@ -101,8 +100,8 @@ bool solve_care(const MatrixXd& a, const MatrixXd& b, const MatrixXd& q, const M
   return true;
 }
 
-bool solve_dare(const MatrixXd& a, const MatrixXd& b, const MatrixXd& q, const MatrixXd& r,
-                RiccatiResult* out, std::string* error) {
+bool solve_dare(const MatrixXd& a, const MatrixXd& b, const MatrixXd& q, const MatrixXd& r, RiccatiResult* out,
+                std::string* error) {
   if (!check_shapes(a, b, q, r, error)) return false;
   const long n = a.rows();
   const MatrixXd id = MatrixXd::Identity(n, n);
@@ -113,8 +112,8 @@ bool solve_dare(const MatrixXd& a, const MatrixXd& b, const MatrixXd& q, const M
   bool converged = false;
   for (; it < 100; ++it) {
     Eigen::PartialPivLU<MatrixXd> w(id + gk * hk);
-    const MatrixXd w_a = w.solve(ak);         // W^-1 A_k
-    const MatrixXd w_g = w.solve(gk);         // W^-1 G_k
+    const MatrixXd w_a = w.solve(ak);  // W^-1 A_k
+    const MatrixXd w_g = w.solve(gk);  // W^-1 G_k
     const MatrixXd h_next = hk + ak.transpose() * hk * w_a;
     const MatrixXd g_next = gk + ak * w_g * ak.transpose();
     const MatrixXd a_next = ak * w_a;

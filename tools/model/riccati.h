@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // riccati.h - algebraic Riccati equations and LQR gains (Eigen has no Riccati solver).
 //
 // Continuous (CARE):  A'P + PA - P B R^-1 B' P + Q = 0,  K = R^-1 B' P,  u = -K x.
@@ -28,10 +29,10 @@ struct RiccatiResult {
   int iterations = 0;
 };
 
-bool solve_care(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, const Eigen::MatrixXd& q,
-                const Eigen::MatrixXd& r, RiccatiResult* out, std::string* error);
-bool solve_dare(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, const Eigen::MatrixXd& q,
-                const Eigen::MatrixXd& r, RiccatiResult* out, std::string* error);
+bool solve_care(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, const Eigen::MatrixXd& q, const Eigen::MatrixXd& r,
+                RiccatiResult* out, std::string* error);
+bool solve_dare(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, const Eigen::MatrixXd& q, const Eigen::MatrixXd& r,
+                RiccatiResult* out, std::string* error);
 
 // The residuals themselves, for checking any candidate P.
 Eigen::MatrixXd care_residual(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, const Eigen::MatrixXd& q,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // quad-nmea: runs an NMEA 0183 byte stream through the firmware's parser (libs/gps) and prints
 // what it understood, one JSON object per line, so a user can check a receiver (or a log) with
 // exactly the code that will fly.
@@ -129,8 +130,7 @@ int main(int argc, char** argv) try {
   app.add_option("file", input, "NMEA byte stream to read ('-' or none: standard input)");
   app.add_flag("--all", all, "Also print VTG and GSA sentences");
   app.add_flag("--counters-only", counters_only, "Print only the final counters");
-  app.add_flag("--strict", strict,
-               "Exit 3 if any sentence failed its checksum, was malformed, overlong or torn");
+  app.add_flag("--strict", strict, "Exit 3 if any sentence failed its checksum, was malformed, overlong or torn");
   app.add_option("--track", track_png, "Also write a PNG of the fixes, metres north/east of the first");
   int code = 0;
   if (!cli_io::parse(app, argc, argv, "quad-nmea", &code)) return code;
@@ -138,7 +138,7 @@ int main(int argc, char** argv) try {
   cli_io::InputOptions stream;
   stream.what = "NMEA stream";
   stream.allow_stdin = true;
-  stream.allow_binary = true;        // line noise is the parser's to count, not ours to refuse
+  stream.allow_binary = true;         // line noise is the parser's to count, not ours to refuse
   stream.allow_empty = input == "-";  // a quiet receiver; an empty file is a mistake
   cli_io::Input in(input, stream);
 
@@ -152,8 +152,8 @@ int main(int argc, char** argv) try {
     for (size_t i = 0; i < got; ++i) {
       if (!parser.encode(buffer[i], 0)) continue;
       const gps::Sentence s = parser.last_sentence();
-      const bool fix_sentence = s == gps::Sentence::kGga || s == gps::Sentence::kRmc ||
-                                s == gps::Sentence::kGll || s == gps::Sentence::kGns;
+      const bool fix_sentence =
+          s == gps::Sentence::kGga || s == gps::Sentence::kRmc || s == gps::Sentence::kGll || s == gps::Sentence::kGns;
       if (!counters_only && (fix_sentence || all)) printf("%s\n", describe(parser).dump().c_str());
       // The fix sentences of one epoch carry the same position: plot it once.
       if (!track_png.empty() && fix_sentence && parser.has_fix() && parser.updated(gps::kLocation) &&

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "plot.h"
 
 #include <algorithm>
@@ -47,14 +48,13 @@ bool render_png(const std::string& png_path, const Figure& figure, std::string* 
     for (const Series& s : p.series) {
       if (s.x.empty() || s.x.size() != s.y.size()) {
         std::remove(data_path.c_str());
-        return fail(error, "plot: series '" + s.title + "' has " + std::to_string(s.x.size()) +
-                               " x and " + std::to_string(s.y.size()) + " y values");
+        return fail(error, "plot: series '" + s.title + "' has " + std::to_string(s.x.size()) + " x and " +
+                               std::to_string(s.y.size()) + " y values");
       }
       for (size_t i = 0; i < s.x.size(); ++i) {
         if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) {
           std::remove(data_path.c_str());
-          return fail(error, "plot: series '" + s.title + "' has a non-finite value at point " +
-                                 std::to_string(i));
+          return fail(error, "plot: series '" + s.title + "' has a non-finite value at point " + std::to_string(i));
         }
         data << s.x[i] << ' ' << s.y[i] << '\n';
       }
@@ -67,8 +67,7 @@ bool render_png(const std::string& png_path, const Figure& figure, std::string* 
   const int rows = ((int)figure.panels.size() + columns - 1) / columns;
   const int height = figure.height_px > 0 ? figure.height_px : 320 * rows;
   std::ostringstream gp;
-  gp << "set terminal pngcairo size " << figure.width_px << "," << height
-     << " font 'Sans,10' noenhanced\n";
+  gp << "set terminal pngcairo size " << figure.width_px << "," << height << " font 'Sans,10' noenhanced\n";
   gp << "set output " << quote(png_path) << "\n";
   gp << "set grid\nset key top right\n";
   gp << "set multiplot layout " << rows << "," << columns;
@@ -94,8 +93,8 @@ bool render_png(const std::string& png_path, const Figure& figure, std::string* 
     for (size_t i = 0; i < p.series.size(); ++i) {
       const Series& s = p.series[i];
       if (i) gp << ", ";
-      gp << quote(data_path) << " index " << index++ << " using 1:2 with " << s.style
-         << " lw " << s.line_width << " title " << quote(s.title);
+      gp << quote(data_path) << " index " << index++ << " using 1:2 with " << s.style << " lw " << s.line_width
+         << " title " << quote(s.title);
     }
     gp << "\n";
   }

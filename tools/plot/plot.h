@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // plot.h - figures as PNG through gnuplot, for the host tools (Bode and coherence plots, time
 // histories, flight tracks). One figure is a stack of panels sharing the width of the image.
 #pragma once

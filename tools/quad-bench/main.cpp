@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // quad-bench: runs the AVR benchmark image (firmware/bench) in simavr and prints the cycles each
 // case took, counted by the simulator between the image's GPIOR0 markers; with --float-calls
 // also how often each float-library routine was called per repetition (on the AVR every float
@@ -26,16 +27,16 @@
 namespace {
 
 const char* const kFloatRoutines[] = {
-    "__addsf3", "__subsf3", "__mulsf3", "__divsf3", "__cmpsf2", "__ltsf2", "__lesf2", "__gtsf2",
-    "__gesf2", "__eqsf2", "__nesf2", "__unordsf2", "__fixsfsi", "__fixunssfsi", "__floatsisf",
-    "__floatunsisf", "expf", "exp", "sinf", "sin", "cosf", "cos", "sqrtf", "sqrt", "atan2f", "atan2",
-    "atanf", "atan", "powf", "pow", "logf", "log", "fabsf", "fabs", "isfinite"};
+    "__addsf3",    "__subsf3",      "__mulsf3", "__divsf3", "__cmpsf2",   "__ltsf2",   "__lesf2",
+    "__gtsf2",     "__gesf2",       "__eqsf2",  "__nesf2",  "__unordsf2", "__fixsfsi", "__fixunssfsi",
+    "__floatsisf", "__floatunsisf", "expf",     "exp",      "sinf",       "sin",       "cosf",
+    "cos",         "sqrtf",         "sqrt",     "atan2f",   "atan2",      "atanf",     "atan",
+    "powf",        "pow",           "logf",     "log",      "fabsf",      "fabs",      "isfinite"};
 constexpr int kSpl = 0x5D, kSph = 0x5E;  // data-space addresses of the stack pointer
 
 // Entry byte address -> routine name(s) (aliases at one address joined by '/'), from the
 // image's symbol table.
-bool read_float_routines(const std::string& path, std::map<uint32_t, std::string>* out,
-                         std::string* error) {
+bool read_float_routines(const std::string& path, std::map<uint32_t, std::string>* out, std::string* error) {
   std::map<std::string, avrsim::ElfSymbol> symbols;
   if (!avrsim::read_elf_symbols(path, &symbols, error)) return false;
   for (const char* f : kFloatRoutines) {
@@ -71,8 +72,7 @@ int main(int argc, char** argv) try {
   app.add_option("--json", json_path, "also write the results as JSON to this file");
   app.add_flag("--float-calls", float_calls,
                "also count float-library calls per repetition (steps every instruction: slower)");
-  app.add_option("--max-sim-seconds", max_seconds, "give up after this much simulated time")
-      ->check(cli_io::above(0));
+  app.add_option("--max-sim-seconds", max_seconds, "give up after this much simulated time")->check(cli_io::above(0));
   int code = 0;
   if (!cli_io::parse(app, argc, argv, "quad-bench", &code)) return code;
 

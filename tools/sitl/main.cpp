@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // quad-sitl: the exact firmware image in simavr against the 6-DOF model, driven by a scenario
 // (docs/simulator.md). Exit status: 0 every assertion held, 1 an assertion failed or the image
 // crashed, 2 a command-line or scenario error.
@@ -17,10 +18,10 @@
 #include "board_mode.h"
 #include "cli_io.h"
 #include "plot.h"
-#include "sd_card_model.h"
-#include "spi_unit.h"
 #include "scenario.h"
+#include "sd_card_model.h"
 #include "simulation.h"
+#include "spi_unit.h"
 
 namespace {
 
@@ -60,7 +61,8 @@ bool write_plot(const std::string& path, const sitl::Simulation& sim, const std:
   alt.series.push_back(series("altitude", [](const sitl::TraceRow& r) { return r.alt_m; }));
   plot::Panel esc = panel("ESC pulses (decoded from Timer3/Timer4)", "us");
   for (int i = 0; i < 4; ++i) {
-    esc.series.push_back(series("motor " + std::to_string(i + 1), [i](const sitl::TraceRow& r) { return r.esc_us[i]; }));
+    esc.series.push_back(
+        series("motor " + std::to_string(i + 1), [i](const sitl::TraceRow& r) { return r.esc_us[i]; }));
   }
   plot::Panel rc = panel("receiver pulses (0: wire cut)", "us");
   static const char* names[7] = {"throttle", "roll", "pitch", "yaw", "ch5 script", "ch6 kill/run", "ch7 alt-hold"};
@@ -185,7 +187,9 @@ int main(int argc, char** argv) {
       std::cerr << "quad-sitl: --board takes no scenario (see --help)\n";
       return 2;
     }
-    std::FILE* f = console_path.empty() ? nullptr : console_path == "-" ? stdout : std::fopen(console_path.c_str(), "wb");
+    std::FILE* f = console_path.empty()  ? nullptr
+                   : console_path == "-" ? stdout
+                                         : std::fopen(console_path.c_str(), "wb");
     if (!console_path.empty() && !f) return cli_io::fail("quad-sitl", 1, "cannot write " + console_path);
     const int rc = run_board(board_link, duration, f);
     if (f && f != stdout) std::fclose(f);
@@ -216,7 +220,8 @@ int main(int argc, char** argv) {
   }
   auto sim = sitl::Simulation::create(opt, &error);
   if (!sim) {
-    if (error == "cannot open " + opt.elf) error += " (build the image: cmake --preset avr && cmake --build --preset avr)";
+    if (error == "cannot open " + opt.elf)
+      error += " (build the image: cmake --preset avr && cmake --build --preset avr)";
     std::cerr << "quad-sitl: " << error << "\n";
     if (console_file) std::fclose(console_file);
     return error.find("cannot open") == 0 || error.find("is not") != std::string::npos ? 2 : 1;
@@ -256,8 +261,11 @@ int main(int argc, char** argv) {
   for (const auto& a : summary["assertions"]) {
     std::fprintf(stderr, "quad-sitl: %s line %d: %s %s -> %s\n", opt.scenario.name.c_str(), a["line"].get<int>(),
                  a["kind"].get<std::string>().c_str(), a["condition"].get<std::string>().c_str(),
-                 a["passed"].get<bool>() ? "ok" : ("FAILED (value " + (a.contains("value") ? a["value"].dump() : std::string("-")) +
-                                                   " at " + a["t_s"].dump() + " s)").c_str());
+                 a["passed"].get<bool>()
+                     ? "ok"
+                     : ("FAILED (value " + (a.contains("value") ? a["value"].dump() : std::string("-")) + " at " +
+                        a["t_s"].dump() + " s)")
+                           .c_str());
   }
   if (bench) {
     const double rtf = sim->simulated_seconds() / std::max(1e-9, sim->wall_seconds());
@@ -269,22 +277,25 @@ int main(int argc, char** argv) {
     if (loop["count"].get<uint64_t>() > 0) {
       std::printf("loop busy (tick to sleep): mean %.0f p99 %llu max %llu cycles of %llu; overruns %llu\n",
                   loop["mean"].get<double>(), (unsigned long long)loop["p99"].get<uint64_t>(),
-                  (unsigned long long)loop["max"].get<uint64_t>(), (unsigned long long)t["period_cycles"].get<uint64_t>(),
+                  (unsigned long long)loop["max"].get<uint64_t>(),
+                  (unsigned long long)t["period_cycles"].get<uint64_t>(),
                   (unsigned long long)t["loop_overruns"].get<uint64_t>());
       const auto& w = t["worst_iteration"];
       std::printf("worst iteration: %llu cycles at %.3f s:", (unsigned long long)w["cycles"].get<uint64_t>(),
                   w["t_s"].get<double>());
-      for (const auto& r : w["tasks"]) std::printf(" %s %u", r["name"].get<std::string>().c_str(), r["us"].get<unsigned>());
+      for (const auto& r : w["tasks"])
+        std::printf(" %s %u", r["name"].get<std::string>().c_str(), r["us"].get<unsigned>());
       std::printf(" (us)\n");
-      std::printf("tick jitter: max %llu cycles, mean %.1f\n", (unsigned long long)t["tick_jitter_cycles"]["max"].get<uint64_t>(),
+      std::printf("tick jitter: max %llu cycles, mean %.1f\n",
+                  (unsigned long long)t["tick_jitter_cycles"]["max"].get<uint64_t>(),
                   t["tick_jitter_cycles"]["mean"].get<double>());
     }
     for (const auto& task : t["tasks"]) {
       std::printf("task %-14s %3d Hz runs %7llu mean %7.1f p99 %5d max %7.1f us budget %5d us overruns %d\n",
                   task["name"].get<std::string>().c_str(), task["rate_hz"].get<int>(),
                   (unsigned long long)task["runs"].get<uint64_t>(), task["mean_us"].get<double>(),
-                  task["p99_us"].get<int>(), task["max_us"].get<double>(),
-                  task["budget_us"].get<int>(), task["overruns"].get<int>());
+                  task["p99_us"].get<int>(), task["max_us"].get<double>(), task["budget_us"].get<int>(),
+                  task["overruns"].get<int>());
     }
     for (auto it = t["isr_cycles"].begin(); it != t["isr_cycles"].end(); ++it) {
       std::printf("isr %-14s count %8llu mean %6.1f max %5llu cycles\n", it.key().c_str(),

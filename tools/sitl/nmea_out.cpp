@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "nmea_out.h"
 
 #include <algorithm>
@@ -10,7 +11,8 @@ namespace {
 std::string time_field(double utc_s) {
   long ms = std::lround(std::fmod(utc_s, 86400.0) * 1000.0);
   char b[48];
-  std::snprintf(b, sizeof b, "%02ld%02ld%02ld.%03ld", (ms / 3600000) % 24, (ms / 60000) % 60, (ms / 1000) % 60, ms % 1000);
+  std::snprintf(b, sizeof b, "%02ld%02ld%02ld.%03ld", (ms / 3600000) % 24, (ms / 60000) % 60, (ms / 1000) % 60,
+                ms % 1000);
   return b;
 }
 
@@ -46,8 +48,8 @@ std::string em406a_second(const GpsFix& fix, double utc_s, bool include_gsv) {
   const int sats = fix.valid ? fix.satellites : 0;
   if (fix.valid) {
     std::snprintf(b, sizeof b, "GPGGA,%s,%s,%s,1,%02d,%.1f,%.1f,M,0.0,M,,0000", t.c_str(),
-                  angle_fields(fix.lat_deg, true).c_str(), angle_fields(fix.lon_deg, false).c_str(), sats,
-                  fix.hdop, fix.alt_m);
+                  angle_fields(fix.lat_deg, true).c_str(), angle_fields(fix.lon_deg, false).c_str(), sats, fix.hdop,
+                  fix.alt_m);
   } else {
     std::snprintf(b, sizeof b, "GPGGA,%s,,,,,0,00,,,M,0.0,M,,0000", t.c_str());
   }

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // nmea_out.h - what a GlobalSat EM-406a (SiRF III) sends at 4800 baud in its default set: GGA,
 // GSA and RMC every second, GSV every five, from a position; with no fix the position fields are
 // empty, the fix flags say so.

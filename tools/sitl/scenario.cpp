@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "scenario.h"
 
 #include <algorithm>
@@ -17,11 +18,11 @@ const std::set<std::string>& quantities() {
       // the ESC pulses decoded from the timers (us)
       "esc1", "esc2", "esc3", "esc4", "esc_min", "esc_max",
       // the firmware's console status lines
-      "state", "rx", "imu", "cal", "fw_roll", "fw_pitch", "fw_yaw", "fw_overruns", "fw_missed",
-      "failsafes", "i2c_recoveries", "fw_loop_max", "console", "status_lines",
+      "state", "rx", "imu", "cal", "fw_roll", "fw_pitch", "fw_yaw", "fw_overruns", "fw_missed", "failsafes",
+      "i2c_recoveries", "fw_loop_max", "console", "status_lines",
       // the harness's own measurements
-      "max_loop_cycles", "mean_loop_cycles", "p99_loop_cycles", "loop_overruns", "tick_jitter_cycles", "iterations", "resets",
-      "stack_bytes", "twi_bytes", "spi_bytes",
+      "max_loop_cycles", "mean_loop_cycles", "p99_loop_cycles", "loop_overruns", "tick_jitter_cycles", "iterations",
+      "resets", "stack_bytes", "twi_bytes", "spi_bytes",
       // the model's true position about the origin (m) and the scenario's waypoints reached
       "north", "east", "distance", "waypoints_reached"};
   return q;
@@ -146,16 +147,15 @@ bool check_event(const std::vector<std::string>& w, std::string* why) {
   if (cmd == "glitch") {
     double us = 0;
     if (!want(3)) return false;
-    if (!parse_number(w[1], &v) || v < 1 || v > 7 || v != std::floor(v) || !parse_number(w[2], &us) ||
-        us < 1 || us > 15000) {
+    if (!parse_number(w[1], &v) || v < 1 || v > 7 || v != std::floor(v) || !parse_number(w[2], &us) || us < 1 ||
+        us > 15000) {
       *why = "glitch wants a channel 1..7 and a pulse in us (1..15000)";
       return false;
     }
     return true;
   }
   if (cmd == "sensor") {
-    return want(3) && one_of(w[1], {"accel", "gyro", "mag", "baro"}) &&
-           one_of(w[2], {"absent", "garbage", "ok"});
+    return want(3) && one_of(w[1], {"accel", "gyro", "mag", "baro"}) && one_of(w[2], {"absent", "garbage", "ok"});
   }
   if (cmd == "gps") return want(2) && one_of(w[1], {"outage", "garbage", "ok"});
   if (cmd == "sd") return want(2) && one_of(w[1], {"pulled", "stalled", "ok"});
@@ -221,7 +221,8 @@ bool parse_scenario(const std::string& text, const std::string& name, Scenario* 
       s.board_roll_deg = a;
       s.board_pitch_deg = b;
     } else if (w[0] == "duration") {
-      if (w.size() != 2 || !parse_number(w[1], &a) || a <= 0 || a > 36000) return fail("duration wants seconds (0..36000]");
+      if (w.size() != 2 || !parse_number(w[1], &a) || a <= 0 || a > 36000)
+        return fail("duration wants seconds (0..36000]");
       s.duration_s = a;
     } else if (w[0] == "origin") {
       double c = 0;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // scenario.h - a quad-sitl scenario: a plain-text, time-stamped script of pilot inputs, faults
 // and assertions (docs/simulator.md has the full format). One statement per line, '#' comments:
 //
@@ -42,11 +43,11 @@ namespace sitl {
 struct Condition {
   std::string quantity;  // roll, state, max_loop_cycles, console, ...
   bool absolute = false;
-  std::string op;        // < <= > >= == != contains
-  std::string text;      // the value as written (words for state, strings for console)
+  std::string op;    // < <= > >= == != contains
+  std::string text;  // the value as written (words for state, strings for console)
   double number = 0;
   bool numeric = false;
-  std::string source;    // the condition as written, for reports
+  std::string source;  // the condition as written, for reports
 };
 
 struct Assertion {
@@ -72,10 +73,10 @@ struct Scenario {
   uint32_t seed = 1;
   double duration_s = 10;
   double origin_lat_deg = 47.397742, origin_lon_deg = 8.545594, origin_alt_m = 488.0;
-  double battery_v = 16.0;  // the paper's 4S pack at 4.0 V a cell (firmware/config.h)
-  bool blank_eeprom = false;                          // else the ideal board's calibration
-  double board_roll_deg = 0, board_pitch_deg = 0;     // the sensor board's mounting on the frame
-  std::vector<Event> events;  // sorted by time (stable)
+  double battery_v = 16.0;                         // the paper's 4S pack at 4.0 V a cell (firmware/config.h)
+  bool blank_eeprom = false;                       // else the ideal board's calibration
+  double board_roll_deg = 0, board_pitch_deg = 0;  // the sensor board's mounting on the frame
+  std::vector<Event> events;                       // sorted by time (stable)
   std::vector<Assertion> assertions;
   std::vector<Waypoint> waypoints;  // in the order they must be reached
 };

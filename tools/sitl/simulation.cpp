@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "simulation.h"
 
 #include <arpa/inet.h>
@@ -20,10 +21,10 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cstdarg>
-#include <ctime>
 #include <cmath>
+#include <cstdarg>
 #include <cstring>
+#include <ctime>
 #include <deque>
 #include <map>
 #include <random>
@@ -44,17 +45,17 @@ namespace {
 
 constexpr double kFcpu = 16e6;
 constexpr double kRad2Deg = 57.29577951308232;
-constexpr uint16_t kRamEnd = 0x21FF;      // ATmega2560: 8 KiB SRAM at 0x200..0x21FF
+constexpr uint16_t kRamEnd = 0x21FF;  // ATmega2560: 8 KiB SRAM at 0x200..0x21FF
 constexpr uint16_t kSramStart = 0x200;
-constexpr uint8_t kPaint = 0xC5;          // stack paint: an unlikely byte
+constexpr uint8_t kPaint = 0xC5;  // stack paint: an unlikely byte
 constexpr uint16_t kMcusr = 0x54, kTimsk5 = 0x73;
 constexpr uint8_t kTimer5CompaVector = 47;
-constexpr double kDividerRatio = 4.03;    // 10k/3.3k battery divider on A0
-constexpr double kNominalPackV = 16.0;    // the model's thrust holds at this pack voltage
+constexpr double kDividerRatio = 4.03;                                  // 10k/3.3k battery divider on A0
+constexpr double kNominalPackV = 16.0;                                  // the model's thrust holds at this pack voltage
 constexpr int kStickMin = 1024, kStickCenter = 1536, kStickMax = 2048;  // libs/stick_mapping
 constexpr int kSwitchLow = 1000, kSwitchHigh = 2000;
-constexpr double kRxFrameS = 0.020;       // 50 Hz receiver frames
-constexpr double kRxGapUs = 50;           // between one channel's fall and the next one's rise
+constexpr double kRxFrameS = 0.020;  // 50 Hz receiver frames
+constexpr double kRxGapUs = 50;      // between one channel's fall and the next one's rise
 
 const char* vector_name(int v) {
   switch (v) {
@@ -258,10 +259,10 @@ struct Simulation::Impl {
   double max_abs_roll = 0, max_abs_pitch = 0, max_alt = 0, armed_s = 0;
   std::string last_state;
   std::string phase = "power-up";  // the scenario's last `phase`
-  std::string progress_shown;       // what the last progress line said (without the time)
+  std::string progress_shown;      // what the last progress line said (without the time)
   double progress_shown_s = -1e9;
   bool progress_tty = false;
-  size_t waypoint_i = 0;             // the next waypoint to reach
+  size_t waypoint_i = 0;  // the next waypoint to reach
   std::vector<double> waypoint_reached_s, waypoint_closest_m;
 
   // VCD
@@ -376,11 +377,13 @@ struct Simulation::Impl {
       gps_reported_e = e;
     }
     fix.lat_deg = opt.scenario.origin_lat_deg + n / r_earth * kRad2Deg;
-    fix.lon_deg = opt.scenario.origin_lon_deg + e / (r_earth * std::cos(opt.scenario.origin_lat_deg / kRad2Deg)) * kRad2Deg;
+    fix.lon_deg =
+        opt.scenario.origin_lon_deg + e / (r_earth * std::cos(opt.scenario.origin_lat_deg / kRad2Deg)) * kRad2Deg;
     fix.alt_m = opt.scenario.origin_alt_m + o.altitude_m() + 0.5 * gauss(rng);
     const auto& raw = quad.raw();
     fix.ground_speed_m_s = std::hypot(raw[model::Quadcopter::kRawVn], raw[model::Quadcopter::kRawVe]);
-    fix.course_deg = std::fmod(std::atan2(raw[model::Quadcopter::kRawVe], raw[model::Quadcopter::kRawVn]) * kRad2Deg + 360, 360);
+    fix.course_deg =
+        std::fmod(std::atan2(raw[model::Quadcopter::kRawVe], raw[model::Quadcopter::kRawVn]) * kRad2Deg + 360, 360);
     fix.valid = gps_mode != "outage";
     std::string text = em406a_second(fix, 12 * 3600.0 + (double)gps_second, gps_second % 5 == 0);
     if (gps_mode == "garbage") {
@@ -506,8 +509,8 @@ struct Simulation::Impl {
   // On a terminal one line rewritten every simulated second; otherwise (a log, ctest) a line when
   // the phase or the firmware's state changes and every 10 simulated seconds.
   void progress_line(double t) {
-    const std::string what = "phase=" + phase + " state=" + (status.state.empty() ? "?" : status.state) +
-                             (status.script ? " script" : "");
+    const std::string what =
+        "phase=" + phase + " state=" + (status.state.empty() ? "?" : status.state) + (status.script ? " script" : "");
     if (progress_tty) {
       std::fprintf(stderr, "\rquad-sitl: %s t=%.0f/%.0f s %s\033[K", opt.scenario.name.c_str(), t,
                    opt.scenario.duration_s, what.c_str());
@@ -550,7 +553,8 @@ struct Simulation::Impl {
     // The sensor board's axes: the body's, or as mounted tilted on the frame (board-tilt).
     const double deg = 3.14159265358979 / 180.0;
     const Eigen::Matrix3d mount_t =
-        model::rotation_body_to_ned(opt.scenario.board_roll_deg * deg, opt.scenario.board_pitch_deg * deg, 0.0).transpose();
+        model::rotation_body_to_ned(opt.scenario.board_roll_deg * deg, opt.scenario.board_pitch_deg * deg, 0.0)
+            .transpose();
     const auto& fb = o.specific_force_body_m_s2;
     const Eigen::Vector3d f = mount_t * Eigen::Vector3d(fb[0], fb[1], fb[2]);
     const Eigen::Vector3d w = mount_t * Eigen::Vector3d(o.x[model::kP], o.x[model::kQ], o.x[model::kR]);
@@ -610,14 +614,14 @@ struct Simulation::Impl {
       gps_mode = w[1] == "ok" ? "" : w[1];
     } else if (c == "sd") {
       if (spi) {
-        spi->set_fault(w[1] == "pulled" ? avrsim::SpiUnit::Fault::kPulled
+        spi->set_fault(w[1] == "pulled"    ? avrsim::SpiUnit::Fault::kPulled
                        : w[1] == "stalled" ? avrsim::SpiUnit::Fault::kStalled
                                            : avrsim::SpiUnit::Fault::kNone);
       }
     } else if (c == "battery") {
       set_battery(num(1));
     } else if (c == "stuck-loop") {
-      avr->data[kTimsk5] &= (uint8_t)~(1 << 1);  // OCIE5A: the loop tick never comes again
+      avr->data[kTimsk5] &= (uint8_t) ~(1 << 1);  // OCIE5A: the loop tick never comes again
     } else if (c == "brownout") {
       brownout_pending = true;
       attention = true;
@@ -1099,9 +1103,10 @@ struct Simulation::Impl {
       int bit;
       const char* name;
     };
-    static const Pin pins[] = {{'E', 5, "esc1_pin3"}, {'E', 3, "esc2_pin5"}, {'H', 3, "esc3_pin6"}, {'H', 4, "esc4_pin7"},
-                               {'K', 0, "rx1_throttle"}, {'K', 1, "rx2_roll"}, {'K', 2, "rx3_pitch"}, {'K', 3, "rx4_yaw"},
-                               {'K', 4, "rx5_script"}, {'K', 5, "rx6_kill"}, {'B', 0, "sd_cs_pin53"}, {'B', 7, "led_pin13"}};
+    static const Pin pins[] = {{'E', 5, "esc1_pin3"}, {'E', 3, "esc2_pin5"},    {'H', 3, "esc3_pin6"},
+                               {'H', 4, "esc4_pin7"}, {'K', 0, "rx1_throttle"}, {'K', 1, "rx2_roll"},
+                               {'K', 2, "rx3_pitch"}, {'K', 3, "rx4_yaw"},      {'K', 4, "rx5_script"},
+                               {'K', 5, "rx6_kill"},  {'B', 0, "sd_cs_pin53"},  {'B', 7, "led_pin13"}};
     for (const Pin& p : pins) {
       avr_irq_t* irq = avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ(p.port), p.bit);
       if (irq) avr_vcd_add_signal(vcd.get(), irq, 1, p.name);
@@ -1153,7 +1158,8 @@ struct Simulation::Impl {
   std::string task_name(uint32_t i) const {
     const uint32_t sp = task_specs->value - 0x800000 + 8 * i;
     std::string name;
-    for (uint32_t a = ram16(sp + 6); a < avr->flashend && avr->flash[a] && name.size() < 32; ++a) name += (char)avr->flash[a];
+    for (uint32_t a = ram16(sp + 6); a < avr->flashend && avr->flash[a] && name.size() < 32; ++a)
+      name += (char)avr->flash[a];
     return name;
   }
   nlohmann::json worst_iteration_json() const {
@@ -1240,8 +1246,8 @@ bool Simulation::run(std::string* error) {
     if (s.brownout_pending) {
       s.brownout_pending = false;
       s.reset_seen = false;
-      avr_reset(avr);                 // runs reset_cb
-      avr->data[kMcusr] |= 1 << 2;    // BORF
+      avr_reset(avr);               // runs reset_cb
+      avr->data[kMcusr] |= 1 << 2;  // BORF
       s.after_reset();
     }
   }
@@ -1280,13 +1286,17 @@ nlohmann::json Simulation::summary() const {
     const Assertion& a = s.opt.scenario.assertions[i];
     const auto& r = s.results[i];
     static const char* kinds[] = {"at", "by", "from", "end"};
-    nlohmann::json row = {{"line", a.line}, {"kind", kinds[(int)a.kind]}, {"condition", a.cond.source},
-                          {"passed", r.passed}, {"t_s", std::round(r.t_s * 1e4) / 1e4}};
+    nlohmann::json row = {{"line", a.line},
+                          {"kind", kinds[(int)a.kind]},
+                          {"condition", a.cond.source},
+                          {"passed", r.passed},
+                          {"t_s", std::round(r.t_s * 1e4) / 1e4}};
     if (a.kind == Assertion::Kind::kAt || a.kind == Assertion::Kind::kDuring) row["t0_s"] = a.t0_s;
     if (a.kind != Assertion::Kind::kEnd && a.kind != Assertion::Kind::kAt) row["t1_s"] = a.t1_s;
     if (a.cond.quantity != "console") {
       if (r.value.numeric) {
-        row["value"] = std::isfinite(r.value.num) ? nlohmann::json(std::round(r.value.num * 1000) / 1000) : nlohmann::json(nullptr);
+        row["value"] = std::isfinite(r.value.num) ? nlohmann::json(std::round(r.value.num * 1000) / 1000)
+                                                  : nlohmann::json(nullptr);
       } else {
         row["value"] = r.value.str;
       }
@@ -1312,18 +1322,25 @@ nlohmann::json Simulation::summary() const {
   }
   timing["isr_cycles"] = isr;
   j["timing"] = timing;
-  j["stack"] = {{"high_water_bytes", s.stack_high_water},
-                {"sram_bytes", 8192},
-                {"static_bytes", s.heap_start ? s.heap_start - kSramStart : 0},
-                {"free_bytes_at_worst", s.heap_start ? (long)(kRamEnd + 1 - s.heap_start) - (long)s.stack_high_water : 0}};
+  j["stack"] = {
+      {"high_water_bytes", s.stack_high_water},
+      {"sram_bytes", 8192},
+      {"static_bytes", s.heap_start ? s.heap_start - kSramStart : 0},
+      {"free_bytes_at_worst", s.heap_start ? (long)(kRamEnd + 1 - s.heap_start) - (long)s.stack_high_water : 0}};
   const auto& tw = s.twi->stats();
   j["bus"]["twi"] = {{"scl_hz", std::round(kFcpu / s.twi->scl_period_cycles())},
-                     {"starts", tw.starts}, {"repeated_starts", tw.repeated_starts}, {"stops", tw.stops},
-                     {"bytes", tw.bytes}, {"busy_cycles", tw.busy_cycles}};
+                     {"starts", tw.starts},
+                     {"repeated_starts", tw.repeated_starts},
+                     {"stops", tw.stops},
+                     {"bytes", tw.bytes},
+                     {"busy_cycles", tw.busy_cycles}};
   if (s.spi) {
     const auto& sp = s.spi->stats();
-    j["bus"]["spi"] = {{"attached", s.spi->slave() != nullptr}, {"bytes", sp.bytes}, {"busy_cycles", sp.busy_cycles},
-                       {"selects", sp.selects}, {"collisions", sp.collisions}};
+    j["bus"]["spi"] = {{"attached", s.spi->slave() != nullptr},
+                       {"bytes", sp.bytes},
+                       {"busy_cycles", sp.busy_cycles},
+                       {"selects", sp.selects},
+                       {"collisions", sp.collisions}};
   }
   j["gps_bytes_sent"] = s.gps_bytes;
   j["esc_frame_hz"] = std::round(s.esc_frame_hz * 10) / 10;
@@ -1339,15 +1356,17 @@ nlohmann::json Simulation::summary() const {
   nlohmann::json wps = nlohmann::json::array();
   for (size_t i = 0; i < s.opt.scenario.waypoints.size(); ++i) {
     const Waypoint& w = s.opt.scenario.waypoints[i];
-    nlohmann::json row = {{"north_m", w.north_m}, {"east_m", w.east_m}, {"radius_m", w.radius_m},
-                          {"reached", i < s.waypoint_i}};
+    nlohmann::json row = {
+        {"north_m", w.north_m}, {"east_m", w.east_m}, {"radius_m", w.radius_m}, {"reached", i < s.waypoint_i}};
     if (i < s.waypoint_i) row["t_s"] = std::round(s.waypoint_reached_s[i] * 1e4) / 1e4;
     if (std::isfinite(s.waypoint_closest_m[i])) row["closest_m"] = std::round(s.waypoint_closest_m[i] * 1000) / 1000;
     wps.push_back(row);
   }
   j["waypoints"] = wps;
-  j["firmware"] = {{"state", s.status.state}, {"status_lines", s.status.lines},
-                   {"last_status", s.status.last_flight_line}, {"last_loop", s.status.last_loop_line},
+  j["firmware"] = {{"state", s.status.state},
+                   {"status_lines", s.status.lines},
+                   {"last_status", s.status.last_flight_line},
+                   {"last_loop", s.status.last_loop_line},
                    {"resets", s.resets}};
   j["events"] = s.events;
   return j;

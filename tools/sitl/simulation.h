@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // simulation.h - the exact firmware image (build/avr/firmware/quadfc.elf) on a simulated
 // ATmega2560 (libsimavr through tools/avrsim) flying tools/model's 6-DOF quadcopter, every
 // peripheral at its bus: the GY-80 chips on a TWI unit with real bus timing, the receiver's six
@@ -25,13 +26,13 @@ namespace sitl {
 struct Options {
   std::string elf;
   Scenario scenario;
-  double physics_hz = 1000;    // model steps per simulated second, lockstep with the CPU
+  double physics_hz = 1000;      // model steps per simulated second, lockstep with the CPU
   std::FILE* console = nullptr;  // USART0 text goes here too (not owned); null: kept only
-  int udp_port = 0;            // USART1 <-> UDP on 127.0.0.1 (0: off)
-  std::string vcd_path;        // pin and bus trace
-  bool gdb = false;            // wait for avr-gdb on port 1234
-  bool progress = false;       // progress lines on stderr: the phase and the simulated time
-  double trace_hz = 100;       // samples kept for plots and the flight metrics
+  int udp_port = 0;              // USART1 <-> UDP on 127.0.0.1 (0: off)
+  std::string vcd_path;          // pin and bus trace
+  bool gdb = false;              // wait for avr-gdb on port 1234
+  bool progress = false;         // progress lines on stderr: the phase and the simulated time
+  double trace_hz = 100;         // samples kept for plots and the flight metrics
   // The EEPROM: false, a board calibrated on the bench (calibration::ideal_board(): the chip
   // models are ideal); true, a new board (erased: arming refused until calibrated).
   bool blank_eeprom = false;
@@ -65,8 +66,8 @@ class Simulation {
   nlohmann::json summary() const;  // deterministic: same seed, same bytes
   const std::string& console_text() const;
   const std::vector<TraceRow>& trace() const;
-  double wall_seconds() const;    // of the last run()
-  double cpu_seconds() const;     // process CPU time of the last run() (the machine may be shared)
+  double wall_seconds() const;  // of the last run()
+  double cpu_seconds() const;   // process CPU time of the last run() (the machine may be shared)
   double simulated_seconds() const;
 
  private:

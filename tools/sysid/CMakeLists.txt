@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 quad_host_library(quad_sysid
   SOURCES csv.cpp model.cpp frequency_response.cpp fit.cpp validate.cpp report.cpp
     mimo.cpp mimo_report.cpp state_space.cpp hover_structure.cpp

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // cli_text.h - what quad-sysid's subcommands share for their printed tables and the model's
 // parameter sets.
 #pragma once
@@ -21,7 +22,9 @@ inline std::string f(double v, int precision = 4) {
 }
 
 // Left-aligned in a column of width w (at least one space after).
-inline std::string pad(const std::string& s, size_t w) { return s.size() >= w ? s + " " : s + std::string(w - s.size(), ' '); }
+inline std::string pad(const std::string& s, size_t w) {
+  return s.size() >= w ? s + " " : s + std::string(w - s.size(), ' ');
+}
 
 // A parameter set by name (default, paper-literal: tools/model/params) or a file path.
 inline model::Params load_model_params(const std::string& name) {

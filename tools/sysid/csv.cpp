@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Logs: CSV reading and segment extraction (column choice, window, uniform time).
 #include <algorithm>
 #include <cerrno>
@@ -177,8 +178,8 @@ Segment extract_segment(const Table& table, const SegmentRequest& req) {
   auto column = [&](const std::string& name, const char* role) {
     int c = table.find(name);
     if (c < 0) {
-      throw Error(src + ": no " + role + " column " + cli_io::excerpt(name) + " (columns: " +
-                  column_list(table.names) + ")");
+      throw Error(src + ": no " + role + " column " + cli_io::excerpt(name) + " (columns: " + column_list(table.names) +
+                  ")");
     }
     return c;
   };
@@ -202,8 +203,7 @@ Segment extract_segment(const Table& table, const SegmentRequest& req) {
     const double tr = t[r];
     const int line = table.line[r];
     if (!std::isfinite(tr)) {
-      throw Error(src + ":" + std::to_string(line) + ": time column '" + table.names[ti] +
-                  "' is not a finite number");
+      throw Error(src + ":" + std::to_string(line) + ": time column '" + table.names[ti] + "' is not a finite number");
     }
     if (std::fabs(tr) > kMaxMagnitude) {
       throw Error(src + ":" + std::to_string(line) + ": time " + fmt(tr) + " s is too large to be a time");
@@ -219,15 +219,16 @@ Segment extract_segment(const Table& table, const SegmentRequest& req) {
     if (!std::isfinite(y)) {
       throw Error(src + ":" + std::to_string(line) + ": output '" + req.output + "' is NaN or not a number");
     }
-    for (const auto& v : {std::make_pair(u, "input '" + req.input + "'"), std::make_pair(y, "output '" + req.output + "'")}) {
+    for (const auto& v :
+         {std::make_pair(u, "input '" + req.input + "'"), std::make_pair(y, "output '" + req.output + "'")}) {
       if (std::fabs(v.first) > kMaxMagnitude) {
         throw Error(src + ":" + std::to_string(line) + ": " + v.second + " is " + fmt(v.first) +
                     ", too large to analyse (beyond +-" + fmt(kMaxMagnitude) + "; check the column's units)");
       }
     }
     if (!ts.empty() && !(tr > ts.back())) {
-      throw Error(src + ":" + std::to_string(line) + ": time does not increase (" + fmt(tr) +
-                  " s after " + fmt(ts.back()) + " s)");
+      throw Error(src + ":" + std::to_string(line) + ": time does not increase (" + fmt(tr) + " s after " +
+                  fmt(ts.back()) + " s)");
     }
     ts.push_back(tr);
     us.push_back(u);
@@ -260,9 +261,8 @@ Segment extract_segment(const Table& table, const SegmentRequest& req) {
   double jitter = 0;
   for (size_t i = 0; i < dts.size(); ++i) {
     if (dts[i] > kMaxGapSteps * dt) {
-      throw Error(src + ": a gap of " + fmt(dts[i]) + " s (" + fmt(dts[i] / dt) +
-                  " sample steps) after t = " + fmt(ts[i]) +
-                  " s; interpolating across it would invent data: choose a window without it");
+      throw Error(src + ": a gap of " + fmt(dts[i]) + " s (" + fmt(dts[i] / dt) + " sample steps) after t = " +
+                  fmt(ts[i]) + " s; interpolating across it would invent data: choose a window without it");
     }
     jitter = std::max(jitter, std::fabs(dts[i] - dt) / dt);
   }
@@ -300,8 +300,7 @@ Segment extract_segment(const Table& table, const SegmentRequest& req) {
     return m;
   };
   if (req.require_excited_input && spread(seg.input) <= 1e-9 * std::max(1.0, scale(seg.input))) {
-    throw Error("input '" + req.input + "' is constant over the window " + window +
-                ": nothing excites the system");
+    throw Error("input '" + req.input + "' is constant over the window " + window + ": nothing excites the system");
   }
   if (req.require_varying_output && spread(seg.output) <= 1e-9 * std::max(1.0, scale(seg.output))) {
     throw Error("output '" + req.output + "' is constant over the window " + window +

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Transfer-function fit with CIFER's NAVFIT cost: a Sanathanan-Koerner linear start scanned
 // over the delay, then Levenberg-Marquardt on all free parameters, then Cramer-Rao bounds.
 #include <algorithm>
@@ -21,9 +22,6 @@ using detail::kDbPerNeper;
 using detail::kDegPerRad;
 using detail::kPhaseWeight;
 
-
-
-
 double wrap180(double deg) {
   double d = std::fmod(deg + 180.0, 360.0);
   if (d < 0) d += 360.0;
@@ -37,7 +35,7 @@ cd polyval_asc(const std::vector<double>& asc, cd s) {
 }
 
 struct Point {
-  double w, nu;   // rad/s, and normalized by w_ref
+  double w, nu;  // rad/s, and normalized by w_ref
   cd h;
   double weight;  // W_g
   double mag_db, phase_deg;
@@ -407,8 +405,8 @@ FitResult fit_transfer_function(const FrequencyResponse& fr, const FitOptions& o
     }
   }
   if (res.points_in_band == 0) {
-    const std::string have = " (the response spans " + fmt(fr.w_rad_s.front()) + " to " + fmt(fr.w_rad_s.back()) +
-                             " rad/s";
+    const std::string have =
+        " (the response spans " + fmt(fr.w_rad_s.front()) + " to " + fmt(fr.w_rad_s.back()) + " rad/s";
     if (lo_given && !hi_given && !(hi > lo)) {
       throw Error("fit: --wmin " + fmt(lo) + " rad/s is above where the input has power (up to " + fmt(hi) +
                   " rad/s): give --wmax too, or a lower --wmin");
@@ -437,15 +435,16 @@ FitResult fit_transfer_function(const FrequencyResponse& fr, const FitOptions& o
     res.refused = true;
     res.quality = "refused";
     res.refusal = "only " + std::to_string(used_count) + " of " + std::to_string(res.points_in_band) +
-                  " frequencies in [" + fmt(lo) + ", " + fmt(hi) + "] rad/s have coherence >= " +
-                  fmt(opt.coherence_min, 2) + " (mean " + fmt(res.coherence_mean, 2) + "; need " +
-                  std::to_string(needed) + " and a fifth of the band): the output is not explained by the input";
+                  " frequencies in [" + fmt(lo) + ", " + fmt(hi) +
+                  "] rad/s have coherence >= " + fmt(opt.coherence_min, 2) + " (mean " + fmt(res.coherence_mean, 2) +
+                  "; need " + std::to_string(needed) +
+                  " and a fifth of the band): the output is not explained by the input";
     return res;
   }
   for (size_t i = 0; i < g_count; ++i) {
     if (!res.used[i]) continue;
-    pts.push_back({fr.w_rad_s[i], fr.w_rad_s[i] / wref, fr.h[i], coherence_weight(fr.coherence[i]),
-                   fr.magnitude_db[i], fr.phase_deg[i]});
+    pts.push_back({fr.w_rad_s[i], fr.w_rad_s[i] / wref, fr.h[i], coherence_weight(fr.coherence[i]), fr.magnitude_db[i],
+                   fr.phase_deg[i]});
   }
 
   // Delay scan: the linear start at each delay, then refine the best few local minima.

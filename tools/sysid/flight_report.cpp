@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "flight_report.h"
 
 #include <sys/stat.h>
@@ -22,7 +23,9 @@ namespace {
 
 constexpr int kScriptFlag = 0x20;  // flags bit 5: a script runs (firmware/log_task.cpp)
 enum Kind { kNone = 0, kChirp = 1, kDoublet = 2, kMission = 3 };
-const char* kind_name(int k) { return k == kChirp ? "chirp" : k == kDoublet ? "doublet" : k == kMission ? "mission" : "script"; }
+const char* kind_name(int k) {
+  return k == kChirp ? "chirp" : k == kDoublet ? "doublet" : k == kMission ? "mission" : "script";
+}
 
 struct Axis {
   const char* name;
@@ -60,7 +63,9 @@ int mode_of(const std::vector<double>& c, size_t a, size_t b) {
 
 const std::vector<double>& need(const Table& t, const std::string& name, const char* why) {
   const int c = t.find(name);
-  if (c < 0) throw cli_io::BadInput(t.source + ": no column " + cli_io::excerpt(name) + " (" + why + "; quad-log csv writes it)");
+  if (c < 0)
+    throw cli_io::BadInput(t.source + ": no column " + cli_io::excerpt(name) + " (" + why +
+                           "; quad-log csv writes it)");
   return t.columns[c];
 }
 
@@ -100,8 +105,8 @@ std::string time_column(const Table& t) {
   throw cli_io::BadInput(t.source + ": no time column (t_s, time_s, t or time)");
 }
 
-Segment segment_of(const Table& t, const std::string& time, const Span& s, const std::string& in, const std::string& out,
-                   bool varying) {
+Segment segment_of(const Table& t, const std::string& time, const Span& s, const std::string& in,
+                   const std::string& out, bool varying) {
   SegmentRequest r;
   r.input = in;
   r.output = out;
@@ -180,8 +185,8 @@ struct ModelSetup {
   std::string law_name;
 };
 
-model::ScriptTrace fly(const ModelSetup& m, const Span& s, const std::vector<double>& signal, double dt_s, bool estimator,
-                       double compute_delay_s) {
+model::ScriptTrace fly(const ModelSetup& m, const Span& s, const std::vector<double>& signal, double dt_s,
+                       bool estimator, double compute_delay_s) {
   model::ScriptRun run;
   run.axis = s.axis;
   run.signal = signal;
@@ -323,11 +328,12 @@ void plot_doublet(const std::string& png, const DoubletResult& d) {
   const Validation& m = d.model;
   plot::Panel in{std::string(d.axis->setpoint) + " (less its trim)", "time (s)", d.axis->unit, false, false, 0, 0,
                  {{d.axis->setpoint, m.t_s, m.input, "lines", 2}}};
-  plot::Panel out{d.axis->output, "time (s)", d.axis->unit, false, false, 0, 0, {{"flight", m.t_s, m.measured, "lines", 2}}};
+  plot::Panel out{
+      d.axis->output, "time (s)", d.axis->unit, false, false, 0, 0, {{"flight", m.t_s, m.measured, "lines", 2}}};
   out.series.push_back({"model's closed loop (NRMSE " + f(m.nrmse, 3) + ")", m.t_s, m.predicted, "lines", 2});
   if (d.have_tf) {
-    out.series.push_back({"identified TF (NRMSE " + f(d.identified.nrmse, 3) + ")", d.identified.t_s, d.identified.predicted,
-                          "lines", 1});
+    out.series.push_back({"identified TF (NRMSE " + f(d.identified.nrmse, 3) + ")", d.identified.t_s,
+                          d.identified.predicted, "lines", 1});
   }
   fig.panels = {in, out};
   std::string err;
@@ -373,7 +379,8 @@ void plot_history(const std::string& png, const Table& t, const std::string& tim
   sc.series.push_back(seg);
   const int alt = t.find("collective_sp");
   if (alt >= 0) {
-    plot::Panel u{"collective setpoint", "time (s)", "", false, false, 0, 0, {series("collective_sp", "collective", 1.0)}};
+    plot::Panel u{
+        "collective setpoint", "time (s)", "", false, false, 0, 0, {series("collective_sp", "collective", 1.0)}};
     if (!u.series[0].x.empty()) fig.panels.push_back(u);
   }
   fig.panels.push_back(sc);
@@ -511,8 +518,8 @@ int run_report(const ReportOptions& o) {
       r.analysed = true;
       r.match = compare(r.fr, fit, r.model_fr);
       r.ideal_match = compare(r.fr, fit, r.ideal_fr);
-      r.pass = fit.coherence_mean >= o.coherence_goal && r.match.max_db <= o.match_db && r.match.max_deg <= o.match_deg &&
-               r.match.points > 0;
+      r.pass = fit.coherence_mean >= o.coherence_goal && r.match.max_db <= o.match_db &&
+               r.match.max_deg <= o.match_deg && r.match.points > 0;
       if (!r.pass) r.cause = cause_of(r, o);
     }
     if (o.plots && r.analysed) {
@@ -548,7 +555,8 @@ int run_report(const ReportOptions& o) {
     const model::ScriptTrace tr = fly(ms, s, script.input, seg.dt_s, true, o.compute_delay_s);
     d.model = model_validation(seg, *tr.column(a.output), 0.2);
     if (o.plots) {
-      d.png = std::string("doublet_") + a.name + (doublets.empty() ? "" : "_" + std::to_string(doublets.size() + 1)) + ".png";
+      d.png = std::string("doublet_") + a.name + (doublets.empty() ? "" : "_" + std::to_string(doublets.size() + 1)) +
+              ".png";
       plot_doublet(outputs.stage(o.out_dir + "/" + d.png), d);
     }
     doublets.push_back(d);
@@ -565,8 +573,10 @@ int run_report(const ReportOptions& o) {
   js["criterion"] = {{"max_db", o.match_db}, {"max_deg", o.match_deg}, {"coherence_mean_min", o.coherence_goal}};
   nlohmann::json jsg = nlohmann::json::array();
   for (const Span& s : spans) {
-    jsg.push_back({{"kind", kind_name(s.kind)}, {"axis", s.axis >= 0 && s.axis < 3 ? kAxes[s.axis].name : "?"},
-                   {"t0_s", s.t0}, {"t1_s", s.t1}});
+    jsg.push_back({{"kind", kind_name(s.kind)},
+                   {"axis", s.axis >= 0 && s.axis < 3 ? kAxes[s.axis].name : "?"},
+                   {"t0_s", s.t0},
+                   {"t1_s", s.t1}});
   }
   js["segments"] = jsg;
   md << "# Flight report: " << o.csv << "\n\n"
@@ -577,7 +587,8 @@ int run_report(const ReportOptions& o) {
      << "Acceptance (issue 13): mean coherence >= " << f(o.coherence_goal, 2) << " and the flight within "
      << f(o.match_db, 2) << " dB and " << f(o.match_deg, 2) << " deg of the prediction over the sweep band.\n\n"
      << "![flight](flight.png)\n\n";
-  md << "| axis | chirp (s) | band (rad/s) | mean g2 | identified T(s) | J | model's prediction T(s) | max dB | max deg | "
+  md << "| axis | chirp (s) | band (rad/s) | mean g2 | identified T(s) | J | model's prediction T(s) | max dB | max "
+        "deg | "
         "verdict |\n|---|---|---|---|---|---|---|---|---|---|\n";
   std::cout << "\n"
             << pad("axis", 6) << pad("band rad/s", 12) << pad("coh", 6) << pad("J", 7) << pad("delay s", 8)
@@ -617,9 +628,10 @@ int run_report(const ReportOptions& o) {
     const FitResult& fit = r.fits[r.best];
     const FitResult& mfit = r.model_fits[r.best];
     j["coherence_mean"] = fit.coherence_mean;
-    j["match"] = {{"max_db", r.match.max_db}, {"max_deg", r.match.max_deg}, {"rms_db", r.match.rms_db},
-                  {"rms_deg", r.match.rms_deg}, {"worst_db_rad_s", r.match.worst_db_w},
-                  {"worst_deg_rad_s", r.match.worst_deg_w}, {"points", r.match.points}};
+    j["match"] = {
+        {"max_db", r.match.max_db},   {"max_deg", r.match.max_deg},           {"rms_db", r.match.rms_db},
+        {"rms_deg", r.match.rms_deg}, {"worst_db_rad_s", r.match.worst_db_w}, {"worst_deg_rad_s", r.match.worst_deg_w},
+        {"points", r.match.points}};
     j["match_ideal_sensing"] = {{"max_db", r.ideal_match.max_db}, {"max_deg", r.ideal_match.max_deg}};
     const double w_low = fit.band_lo_rad_s * 1.5;
     const auto est = diff_at(r.model_fr, r.ideal_fr, w_low);
@@ -647,27 +659,34 @@ int run_report(const ReportOptions& o) {
     std::cout << "      estimator's filtering in the model: " << f(est.first, 3) << " dB, " << f(est.second, 3)
               << " deg at " << f(w_low, 3) << " rad/s (model with it vs ideal sensing)\n";
     if (!r.pass) std::cout << "      cause: " << r.cause << "\n";
-    md << "| " << r.axis->name << " | " << f(r.span.t0) << "-" << f(r.span.t1) << " | " << f(fit.band_lo_rad_s, 3) << "-"
-       << f(fit.band_hi_rad_s, 3) << " | " << f(fit.coherence_mean, 3) << " | " << describe(fit.model) << " | "
-       << f(fit.cost_J, 3) << " | " << (mfit.refused ? "refused" : describe(mfit.model)) << " | " << f(r.match.max_db, 2)
-       << " | " << f(r.match.max_deg, 2) << " | " << (r.pass ? "match" : "**differs**") << " |\n";
+    md << "| " << r.axis->name << " | " << f(r.span.t0) << "-" << f(r.span.t1) << " | " << f(fit.band_lo_rad_s, 3)
+       << "-" << f(fit.band_hi_rad_s, 3) << " | " << f(fit.coherence_mean, 3) << " | " << describe(fit.model) << " | "
+       << f(fit.cost_J, 3) << " | " << (mfit.refused ? "refused" : describe(mfit.model)) << " | "
+       << f(r.match.max_db, 2) << " | " << f(r.match.max_deg, 2) << " | " << (r.pass ? "match" : "**differs**")
+       << " |\n";
   }
   js["axes"] = ja;
   nlohmann::json jd = nlohmann::json::array();
-  if (!doublets.empty()) std::cout << "\n" << pad("doublet", 8) << pad("t s", 16) << pad("identified NRMSE", 18) << pad("Theil", 8) << "model NRMSE  Theil\n";
+  if (!doublets.empty())
+    std::cout << "\n"
+              << pad("doublet", 8) << pad("t s", 16) << pad("identified NRMSE", 18) << pad("Theil", 8)
+              << "model NRMSE  Theil\n";
   for (const DoubletResult& d : doublets) {
     nlohmann::json j;
     j["axis"] = d.axis->name;
     j["t0_s"] = d.span.t0;
     j["t1_s"] = d.span.t1;
-    if (d.have_tf) j["identified"] = {{"nrmse", d.identified.nrmse}, {"theil", d.identified.theil}, {"rms_error", d.identified.rms_error}};
+    if (d.have_tf)
+      j["identified"] = {
+          {"nrmse", d.identified.nrmse}, {"theil", d.identified.theil}, {"rms_error", d.identified.rms_error}};
     j["model"] = {{"nrmse", d.model.nrmse}, {"theil", d.model.theil}, {"rms_error", d.model.rms_error}};
     j["measured_peak"] = d.model.measured_peak;
     if (!d.png.empty()) j["png"] = d.png;
     jd.push_back(j);
     std::cout << pad(d.axis->name, 8) << pad(f(d.span.t0, 5) + "-" + f(d.span.t1, 5), 16)
-              << pad(d.have_tf ? f(d.identified.nrmse, 3) : "-", 18) << pad(d.have_tf ? f(d.identified.theil, 3) : "-", 8)
-              << pad(f(d.model.nrmse, 3), 13) << f(d.model.theil, 3) << "\n";
+              << pad(d.have_tf ? f(d.identified.nrmse, 3) : "-", 18)
+              << pad(d.have_tf ? f(d.identified.theil, 3) : "-", 8) << pad(f(d.model.nrmse, 3), 13)
+              << f(d.model.theil, 3) << "\n";
   }
   js["doublets"] = jd;
   js["pass"] = all_pass && !axes.empty();
@@ -682,9 +701,11 @@ int run_report(const ReportOptions& o) {
     }
     for (size_t i = 0; i < r.fits.size(); ++i) {
       md << "- identified, " << r.structure_names[i] << ": "
-         << (r.fits[i].refused ? "refused" : "`" + describe(r.fits[i].model) + "`, J " + f(r.fits[i].cost_J, 3)) << "\n";
+         << (r.fits[i].refused ? "refused" : "`" + describe(r.fits[i].model) + "`, J " + f(r.fits[i].cost_J, 3))
+         << "\n";
       md << "- model's prediction, " << r.structure_names[i] << ": "
-         << (r.model_fits[i].refused ? "refused" : "`" + describe(r.model_fits[i].model) + "`, J " + f(r.model_fits[i].cost_J, 3))
+         << (r.model_fits[i].refused ? "refused"
+                                     : "`" + describe(r.model_fits[i].model) + "`, J " + f(r.model_fits[i].cost_J, 3))
          << "\n";
     }
     md << "- flight vs prediction over " << r.match.points << " coherent frequencies: max " << f(r.match.max_db, 3)
@@ -694,7 +715,9 @@ int run_report(const ReportOptions& o) {
     md << "- verdict: " << (r.pass ? "the flight matches the model's prediction" : "**differs**: " + r.cause) << "\n\n";
     if (!r.bode_png.empty()) md << "![" << r.axis->name << " Bode](" << r.bode_png << ")\n\n";
   }
-  if (!doublets.empty()) md << "## Doublets\n\n| axis | t (s) | identified TF NRMSE | Theil U | model closed loop NRMSE | Theil U |\n|---|---|---|---|---|---|\n";
+  if (!doublets.empty())
+    md << "## Doublets\n\n| axis | t (s) | identified TF NRMSE | Theil U | model closed loop NRMSE | Theil U "
+          "|\n|---|---|---|---|---|---|\n";
   for (const DoubletResult& d : doublets) {
     md << "| " << d.axis->name << " | " << f(d.span.t0) << "-" << f(d.span.t1) << " | "
        << (d.have_tf ? f(d.identified.nrmse, 3) : "-") << " | " << (d.have_tf ? f(d.identified.theil, 3) : "-") << " | "

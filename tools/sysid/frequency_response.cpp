@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Frequency response: overlapped Hann-windowed FFT averaging at several window lengths (CIFER
 // FRESPID), combined per frequency into one composite weighted towards the window with the
 // lowest random error (COMPOSITE).
@@ -17,8 +18,6 @@ using detail::cd;
 using detail::fmt;
 using detail::kPi;
 
-
-
 size_t next_pow2(size_t n) {
   size_t p = 1;
   while (p < n) p <<= 1;
@@ -28,8 +27,8 @@ size_t next_pow2(size_t n) {
 // Auto- and cross-spectra of one window length, interpolated onto the common grid.
 struct WindowSpectra {
   double length_s = 0;
-  double averages = 0;        // effective independent averages (Welch)
-  double w_low_rad_s = 0;     // lowest frequency this window resolves
+  double averages = 0;     // effective independent averages (Welch)
+  double w_low_rad_s = 0;  // lowest frequency this window resolves
   std::vector<double> gxx, gyy;
   std::vector<cd> gxy;
   std::vector<bool> valid;
@@ -67,8 +66,8 @@ Edges find_edges(const std::vector<double>& u, const std::vector<double>& y, dou
   return e;
 }
 
-WindowSpectra window_spectra(const std::vector<double>& u, const std::vector<double>& y, double dt,
-                             size_t len, double overlap, const Edges& edges, const std::vector<double>& grid) {
+WindowSpectra window_spectra(const std::vector<double>& u, const std::vector<double>& y, double dt, size_t len,
+                             double overlap, const Edges& edges, const std::vector<double>& grid) {
   WindowSpectra ws;
   const size_t n = u.size();
   const size_t hop = std::max<size_t>(1, (size_t)std::lround((double)len * (1.0 - overlap)));
@@ -193,8 +192,8 @@ double random_error_few_averages(double coherence, double averages) {
   return random_error(g2, averages - 1.0);
 }
 
-FrequencyResponse estimate_frequency_response(const std::vector<double>& u, const std::vector<double>& y,
-                                              double dt, const FrequencyResponseOptions& opt) {
+FrequencyResponse estimate_frequency_response(const std::vector<double>& u, const std::vector<double>& y, double dt,
+                                              const FrequencyResponseOptions& opt) {
   const size_t n = u.size();
   if (n != y.size()) throw Error("frequency response: input and output lengths differ");
   if (!(dt > 0) || !std::isfinite(dt)) throw Error("frequency response: the sample step must be > 0");

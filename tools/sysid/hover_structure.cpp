@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "hover_structure.h"
 
 #include <algorithm>
@@ -20,8 +21,8 @@ StateSpaceStructure hover_structure(const model::Params& p, double altitude_m) {
   s.states = {"p", "q", "r", "phi", "theta"};
   s.inputs = {"roll_torque_n_m", "pitch_torque_n_m", "yaw_torque_n_m"};
   s.outputs = s.states;
-  const std::vector<std::string> free = {"Lp", "Mq", "Nr", "Lq", "Mp", "L_delta_lat", "M_delta_lon", "N_delta_ped",
-                                         "L_delta_lon", "M_delta_lat"};
+  const std::vector<std::string> free = {"Lp",          "Mq",          "Nr",          "Lq",          "Mp",
+                                         "L_delta_lat", "M_delta_lon", "N_delta_ped", "L_delta_lon", "M_delta_lat"};
   auto is_free = [&](const std::string& n) { return std::find(free.begin(), free.end(), n) != free.end(); };
   auto add = [&](const std::string& name, double value) {
     StateSpaceStructure::Entry e;
@@ -43,7 +44,8 @@ StateSpaceStructure hover_structure(const model::Params& p, double altitude_m) {
     for (int c = 0; c < 5; ++c) {
       a_row.push_back(add(std::string(row_name[r]) + col_name[c], lin.A(rows[r], rows[c])));
     }
-    for (int c = 0; c < 3; ++c) b_row.push_back(add(std::string(row_name[r]) + "_" + in_name[c], lin.B(rows[r], inputs[c])));
+    for (int c = 0; c < 3; ++c)
+      b_row.push_back(add(std::string(row_name[r]) + "_" + in_name[c], lin.B(rows[r], inputs[c])));
     s.a.push_back(a_row);
     s.b.push_back(b_row);
   }

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // hover_structure.h - the default state-space structure for this craft in hover, from
 // quad-model's linearization (tools/model), so identified derivatives sit beside the model's.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // quad-sysid: frequency-domain system identification from flight logs (or any CSV).
 //   quad-sysid fit --csv FILE --input COL --output COL --num N --den M [--delay] ...
 //   quad-sysid validate --model FIT.json --csv FILE --input COL --output COL ...
@@ -20,11 +21,11 @@
 #include "cli_io.h"
 #include "cli_text.h"
 #include "flight_report.h"
-#include "track_report.h"
 #include "hover_structure.h"
 #include "params.h"
 #include "plot.h"
 #include "sysid.h"
+#include "track_report.h"
 
 namespace {
 
@@ -118,7 +119,8 @@ int run_fit(const Common& c, int num, int den, bool delay, double delay_max, dou
     char* end = nullptr;
     const double v = std::strtod(value.c_str(), &end);
     if (value.empty() || *end != '\0') {
-      throw cli_io::CommandLineError("--fix " + cli_io::excerpt(s) + ": " + cli_io::excerpt(value) + " is not a number");
+      throw cli_io::CommandLineError("--fix " + cli_io::excerpt(s) + ": " + cli_io::excerpt(value) +
+                                     " is not a number");
     }
     fo.fixed.push_back({s.substr(0, eq), v});
   }
@@ -158,8 +160,8 @@ int run_fit(const Common& c, int num, int den, bool delay, double delay_max, dou
     std::cerr << "quad-sysid: fit refused: " << fit.refusal << "\n";
     return 3;
   }
-  std::cout << "\n" << pad("parameter", 11) << pad("value", 13) << pad("CR bound", 12) << pad("CR %", 9)
-            << "insens. %\n";
+  std::cout << "\n"
+            << pad("parameter", 11) << pad("value", 13) << pad("CR bound", 12) << pad("CR %", 9) << "insens. %\n";
   for (const sysid::Parameter& p : fit.parameters) {
     std::cout << pad(p.name == "tau" ? "tau (s)" : p.name, 11) << pad(f(p.value, 6), 13);
     if (p.fixed) {
@@ -187,8 +189,6 @@ int run_fit(const Common& c, int num, int den, bool delay, double delay_max, dou
   for (const std::string& w : fit.warnings) std::cout << "warning: " << w << "\n";
   return 0;
 }
-
-
 
 // ---------------------------------------------------------------------------------------------
 // Several inputs: mimo, ss, structure, and validate on a state-space model
@@ -220,7 +220,8 @@ void add_spectral(CLI::App* app, Multi* m) {
   app->add_option("--windows", m->windows, "window lengths in s (default: 5 from half the shortest record)")
       ->delimiter(',')
       ->check(cli_io::above(0));
-  app->add_option("--hold", m->hold, "input between samples: zoh (a held command, default) or sampled")->check(hold_name());
+  app->add_option("--hold", m->hold, "input between samples: zoh (a held command, default) or sampled")
+      ->check(hold_name());
 }
 
 sysid::MimoRequest multi_request(const Multi& m) {
@@ -234,15 +235,16 @@ sysid::MimoRequest multi_request(const Multi& m) {
   }
   for (size_t k = 0; k < m.t0.size(); ++k) {
     if (!(m.t1[k] > m.t0[k])) {
-      throw cli_io::CommandLineError("record " + std::to_string(k + 1) + ": --t1 " + f(m.t1[k]) + " s is not after --t0 " +
-                                     f(m.t0[k]) + " s");
+      throw cli_io::CommandLineError("record " + std::to_string(k + 1) + ": --t1 " + f(m.t1[k]) +
+                                     " s is not after --t0 " + f(m.t0[k]) + " s");
     }
     r.windows_s.push_back({m.t0[k], m.t1[k]});
   }
   auto dup = [](const std::vector<std::string>& v, const char* what) {
     for (size_t a = 0; a < v.size(); ++a)
       for (size_t b = a + 1; b < v.size(); ++b)
-        if (v[a] == v[b]) throw cli_io::CommandLineError(std::string(what) + " names " + cli_io::excerpt(v[a]) + " twice");
+        if (v[a] == v[b])
+          throw cli_io::CommandLineError(std::string(what) + " names " + cli_io::excerpt(v[a]) + " twice");
   };
   dup(r.inputs, "--inputs");
   dup(r.outputs, "--outputs");
@@ -270,13 +272,15 @@ sysid::MimoResponse response_of(const Multi& m, const sysid::MimoData& d) {
   o.points_per_decade = 30;
   sysid::MimoResponse fr = sysid::estimate_mimo_response(d, o);
   std::cout << "windows";
-  for (size_t i = 0; i < fr.windows_s.size(); ++i) std::cout << " " << f(fr.windows_s[i], 3) << " s (" << f(fr.averages[i], 2) << " avg)";
+  for (size_t i = 0; i < fr.windows_s.size(); ++i)
+    std::cout << " " << f(fr.windows_s[i], 3) << " s (" << f(fr.averages[i], 2) << " avg)";
   std::cout << ", input hold " << sysid::to_string(fr.hold) << "\n";
   return fr;
 }
 
 void print_pairs(const sysid::MimoResponse& fr, double coherence_min) {
-  std::cout << "\n" << pad("output / input", 34) << pad("band rad/s", 16) << pad("partial g2", 12) << pad("single g2", 11)
+  std::cout << "\n"
+            << pad("output / input", 34) << pad("band rad/s", 16) << pad("partial g2", 12) << pad("single g2", 11)
             << "points g2 >= " << f(coherence_min, 2) << "\n";
   for (size_t o = 0; o < fr.outputs(); ++o) {
     for (size_t i = 0; i < fr.inputs(); ++i) {
@@ -291,8 +295,9 @@ void print_pairs(const sysid::MimoResponse& fr, double coherence_min) {
         good += e.coherence[g] >= coherence_min;
         ++n;
       }
-      std::cout << pad(fr.output_names[o] + " / " + fr.input_names[i], 34) << pad(f(band.first, 3) + "-" + f(band.second, 3), 16)
-                << pad(f(n ? cp / n : 0, 3), 12) << pad(f(n ? cs / n : 0, 3), 11) << good << " of " << n << "\n";
+      std::cout << pad(fr.output_names[o] + " / " + fr.input_names[i], 34)
+                << pad(f(band.first, 3) + "-" + f(band.second, 3), 16) << pad(f(n ? cp / n : 0, 3), 12)
+                << pad(f(n ? cs / n : 0, 3), 11) << good << " of " << n << "\n";
     }
   }
 }
@@ -371,7 +376,8 @@ int run_ss(Multi m, const std::string& model_path, double coherence_min) {
     std::cerr << "quad-sysid: fit refused: " << fit.refusal << "\n";
     return 3;
   }
-  std::cout << "\n" << pad("parameter", 14) << pad("value", 13) << pad("model", 13) << pad("CR bound", 12) << pad("CR %", 9)
+  std::cout << "\n"
+            << pad("parameter", 14) << pad("value", 13) << pad("model", 13) << pad("CR bound", 12) << pad("CR %", 9)
             << "insens. %\n";
   for (size_t p = 0; p < fit.parameters.size(); ++p) {
     const sysid::Parameter& par = fit.parameters[p];
@@ -382,16 +388,17 @@ int run_ss(Multi m, const std::string& model_path, double coherence_min) {
       continue;
     }
     const double a = std::fabs(par.value);
-    std::cout << pad(f(par.cr_bound, 3), 12) << pad(f(100 * par.cr_bound / a, 3), 9) << f(100 * par.insensitivity / a, 3)
-              << "\n";
+    std::cout << pad(f(par.cr_bound, 3), 12) << pad(f(100 * par.cr_bound / a, 3), 9)
+              << f(100 * par.insensitivity / a, 3) << "\n";
   }
   std::cout << "\n" << pad("output / input", 34) << pad("used", 6) << pad("points", 8) << "J\n";
   for (const sysid::PairFit& p : fit.pairs) {
-    std::cout << pad(p.output + " / " + p.input, 34) << pad(p.used ? "yes" : "no", 6) << pad(std::to_string(p.points), 8)
-              << f(p.cost_J, 4) << "\n";
+    std::cout << pad(p.output + " / " + p.input, 34) << pad(p.used ? "yes" : "no", 6)
+              << pad(std::to_string(p.points), 8) << f(p.cost_J, 4) << "\n";
   }
   std::cout << "J_ave = " << f(fit.cost_ave, 4) << " over the pairs used (<= 100 acceptable; pairs <= 150-200)\n";
-  for (const std::string& u : fit.undetermined) std::cout << "undetermined: " << u << ": fix or drop it and fit again\n";
+  for (const std::string& u : fit.undetermined)
+    std::cout << "undetermined: " << u << ": fix or drop it and fit again\n";
   for (const std::string& w : fit.warnings) std::cout << "warning: " << w << "\n";
   return 0;
 }
@@ -408,13 +415,19 @@ int run_validate_ss(Multi m, const sysid::StateSpaceStructure& st, double trim) 
     const std::vector<sysid::Validation> v = sysid::validate_state_space(st, d.records[r], d.dt_s, trim);
     if (r == 0) first = v;
     nlohmann::json per = nlohmann::json::object();
-    std::cout << "record " << r + 1 << " (" << f(d.records[r].t_s.front()) << " to " << f(d.records[r].t_s.back()) << " s):\n";
+    std::cout << "record " << r + 1 << " (" << f(d.records[r].t_s.front()) << " to " << f(d.records[r].t_s.back())
+              << " s):\n";
     for (size_t o = 0; o < v.size(); ++o) {
-      std::cout << "  " << pad(m.outputs[o], 14) << "NRMSE " << pad(f(v[o].nrmse, 4), 9) << "Theil U " << pad(f(v[o].theil, 4), 9)
-                << "RMS error " << pad(f(v[o].rms_error, 4), 11) << "(measured peak " << f(v[o].measured_peak, 4) << ")\n";
+      std::cout << "  " << pad(m.outputs[o], 14) << "NRMSE " << pad(f(v[o].nrmse, 4), 9) << "Theil U "
+                << pad(f(v[o].theil, 4), 9) << "RMS error " << pad(f(v[o].rms_error, 4), 11) << "(measured peak "
+                << f(v[o].measured_peak, 4) << ")\n";
       nlohmann::json j = sysid::to_json(v[o]);
-      per[m.outputs[o]] = {{"nrmse", j["nrmse"]}, {"theil", j["theil"]}, {"rms_error", j["rms_error"]},
-                           {"peak_error", j["peak_error"]}, {"measured_peak", j["measured_peak"]}, {"output_bias", j["output_bias"]}};
+      per[m.outputs[o]] = {{"nrmse", j["nrmse"]},
+                           {"theil", j["theil"]},
+                           {"rms_error", j["rms_error"]},
+                           {"peak_error", j["peak_error"]},
+                           {"measured_peak", j["measured_peak"]},
+                           {"output_bias", j["output_bias"]}};
     }
     recs.push_back({{"t0_s", d.records[r].t_s.front()}, {"t1_s", d.records[r].t_s.back()}, {"outputs", per}});
   }
@@ -466,7 +479,8 @@ int run_validate(const Common& c, Multi m, const std::string& model_path, const 
     m.csv = c.csv;
     m.time = c.time;
     if (c.t0_opt->count() || c.t1_opt->count()) {
-      if (!(c.t0_opt->count() && c.t1_opt->count())) throw cli_io::CommandLineError("a state-space validation takes --t0 with --t1");
+      if (!(c.t0_opt->count() && c.t1_opt->count()))
+        throw cli_io::CommandLineError("a state-space validation takes --t0 with --t1");
       m.t0 = {c.t0};
       m.t1 = {c.t1};
     }
@@ -517,8 +531,9 @@ int run_validate(const Common& c, Multi m, const std::string& model_path, const 
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"quad-sysid: frequency responses, transfer-function fits with delay (CIFER cost) and time-domain "
-               "validation from flight logs"};
+  CLI::App app{
+      "quad-sysid: frequency responses, transfer-function fits with delay (CIFER cost) and time-domain "
+      "validation from flight logs"};
   app.set_version_flag("--version", QUAD_TOOL_VERSION);
   app.require_subcommand(1);
 
@@ -534,13 +549,11 @@ int main(int argc, char** argv) {
   fit->add_option("--num", num, "numerator order")->required()->check(CLI::Range(0, sysid::kMaxOrder));
   fit->add_option("--den", den, "denominator order (monic)")->required()->check(CLI::Range(0, sysid::kMaxOrder));
   fit->add_flag("--delay", delay, "fit a pure time delay e^(-tau s)");
-  fit->add_option("--delay-max", delay_max, "upper end of the delay scan, s (default 0.5)")
-      ->check(cli_io::above(0));
+  fit->add_option("--delay-max", delay_max, "upper end of the delay scan, s (default 0.5)")->check(cli_io::above(0));
   fit->add_option("--wmin", wmin, "fit band start, rad/s (default: where the input has power)")
       ->check(cli_io::at_least(0));
   fit->add_option("--wmax", wmax, "fit band end, rad/s")->check(cli_io::at_least(0));
-  fit->add_option("--fix", fixes, "hold a parameter: b<k>, a<k> (s^k terms) or tau, e.g. --fix b0=0")
-      ->delimiter(',');
+  fit->add_option("--fix", fixes, "hold a parameter: b<k>, a<k> (s^k terms) or tau, e.g. --fix b0=0")->delimiter(',');
   fit->add_option("--windows", windows, "window lengths in s, e.g. 30,20,10,5 (default: 5 from record/2)")
       ->delimiter(',')
       ->check(cli_io::above(0));
@@ -555,9 +568,12 @@ int main(int argc, char** argv) {
   CLI::App* val = app.add_subcommand("validate", "simulate a fitted model on another segment and compare");
   add_common(val, &vc, false);
   Multi vm;
-  val->add_option("--inputs", vm.inputs, "a state-space model's input columns (default: its own names)")->delimiter(',');
-  val->add_option("--outputs", vm.outputs, "a state-space model's output columns (default: its own names)")->delimiter(',');
-  val->add_option("--model", model_path, "a fit's JSON (quad-sysid fit --json) or a state-space model (ss --json)")->required();
+  val->add_option("--inputs", vm.inputs, "a state-space model's input columns (default: its own names)")
+      ->delimiter(',');
+  val->add_option("--outputs", vm.outputs, "a state-space model's output columns (default: its own names)")
+      ->delimiter(',');
+  val->add_option("--model", model_path, "a fit's JSON (quad-sysid fit --json) or a state-space model (ss --json)")
+      ->required();
   val->add_option("--hold", vhold, "zoh or sampled (default: as the fit used)")->check(hold_name());
   val->add_option("--trim", trim, "seconds at the start whose mean input is the trim (default 0.2)")
       ->check(cli_io::at_least(0));
@@ -573,7 +589,8 @@ int main(int argc, char** argv) {
   CLI::App* ss = app.add_subcommand("ss", "state-space model with named derivatives fitted to the response matrix");
   add_multi(ss, &sm, false);
   add_spectral(ss, &sm);
-  ss->add_option("--model", structure_path, "the structure (JSON, docs/sysid.md; quad-sysid structure writes one)")->required();
+  ss->add_option("--model", structure_path, "the structure (JSON, docs/sysid.md; quad-sysid structure writes one)")
+      ->required();
   ss->add_option("--coherence-min", ss_coherence_min, "fit only where partial coherence >= this (default 0.6)")
       ->check(cli_io::at_least(0));
 
@@ -583,8 +600,9 @@ int main(int argc, char** argv) {
   stc->add_option("--json", structure_out, "write it here (default: standard output)");
 
   sysid::ReportOptions ro;
-  CLI::App* rep = app.add_subcommand("report", "the whole flight: every chirp and doublet segment identified and set "
-                                               "beside the model's prediction; figures and report.md in --out");
+  CLI::App* rep = app.add_subcommand("report",
+                                     "the whole flight: every chirp and doublet segment identified and set "
+                                     "beside the model's prediction; figures and report.md in --out");
   rep->add_option("--csv", ro.csv, "the flight log as CSV (quad-log csv LOG.BIN)")->required();
   rep->add_option("--out", ro.out_dir, "output directory (created; report.md, report.json, PNGs)")->required();
   rep->add_option("--json", ro.json, "also write the results as JSON here");
@@ -592,7 +610,8 @@ int main(int argc, char** argv) {
   rep->add_option("--params", ro.params, "model parameters: default, paper-literal or a file")->capture_default_str();
   rep->add_option("--compute-delay", ro.compute_delay_s, "sensors read to ESC pulse in the model, s (default 0.006)")
       ->check(cli_io::at_least(0));
-  rep->add_option("--max-db", ro.match_db, "acceptance: |flight - prediction| magnitude, dB (default 2)")->check(cli_io::above(0));
+  rep->add_option("--max-db", ro.match_db, "acceptance: |flight - prediction| magnitude, dB (default 2)")
+      ->check(cli_io::above(0));
   rep->add_option("--max-deg", ro.match_deg, "acceptance: phase, deg (default 10)")->check(cli_io::above(0));
   rep->add_option("--coherence-goal", ro.coherence_goal, "acceptance: mean coherence over the band (default 0.8)")
       ->check(cli_io::within(0, 1));
@@ -601,8 +620,9 @@ int main(int argc, char** argv) {
   rep->add_flag("--no-plots", no_plots, "skip the PNG figures");
 
   sysid::TrackOptions to;
-  CLI::App* trk = app.add_subcommand("track", "a flown track against the mission's waypoints: closest approach, "
-                                              "reached or not, a north-east plot");
+  CLI::App* trk = app.add_subcommand("track",
+                                     "a flown track against the mission's waypoints: closest approach, "
+                                     "reached or not, a north-east plot");
   trk->add_option("--track", to.track, "track CSV: t_s, north_m, east_m (docs/sysid.md)")->required();
   trk->add_option("--waypoints", to.waypoints, "waypoints CSV: north_m, east_m [, radius_m]")->required();
   trk->add_option("--radius", to.default_radius_m, "acceptance radius where the file gives none, m (default 3)")

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Frequency-response matrix from several inputs (CIFER MISOSA): the spectral matrix of inputs
 // and outputs per window length, summed over records, conditioned by Gxx^-1 Gxy, windows
 // combined per output by the random error of its conditioned elements (COMPOSITE).
@@ -17,8 +18,6 @@ namespace {
 using detail::cd;
 using detail::fmt;
 using detail::kPi;
-
-
 
 double spread(const std::vector<double>& v, size_t a, size_t b) {
   double m = 0;
@@ -274,7 +273,8 @@ MimoResponse estimate_mimo_response(const MimoData& d, const FrequencyResponseOp
   for (size_t len : lens) {
     all.push_back(window_matrix(d, len, opt.overlap, fr.w_rad_s));
     if (!(all.back().averages >= 2)) {
-      throw Error("window " + fmt(all.back().length_s) + " s fits the records fewer than two times: coherence needs averages");
+      throw Error("window " + fmt(all.back().length_s) +
+                  " s fits the records fewer than two times: coherence needs averages");
     }
     fr.windows_s.push_back(all.back().length_s);
     fr.averages.push_back(all.back().averages);
@@ -294,7 +294,7 @@ MimoResponse estimate_mimo_response(const MimoData& d, const FrequencyResponseOp
   fr.points_per_cell.assign(nout, std::vector<double>(ng, 1.0));
   fr.gxx.assign(nin, std::vector<double>(ng, 0.0));
   const double grid_step = std::pow(w_hi / w_lo, 1.0 / (points - 1)) - 1.0;  // relative spacing
-  const double cond_loss = (double)nin - 1.0;  // averages spent on the other inputs
+  const double cond_loss = (double)nin - 1.0;                                // averages spent on the other inputs
 
   std::vector<int> idx(nin + 1);
   for (size_t j = 0; j < nout; ++j) {
@@ -330,7 +330,8 @@ MimoResponse estimate_mimo_response(const MimoData& d, const FrequencyResponseOp
       double wsum = 0, navg = 0;
       for (size_t w = 0; w < all.size(); ++w) {
         if (!all[w].valid[g] || sub[w].size() == 0) continue;
-        const double wgt = std::isfinite(best) ? (std::isfinite(err[w]) ? std::pow((best + 1e-12) / (err[w] + 1e-12), 4) : 0.0) : 1.0;
+        const double wgt =
+            std::isfinite(best) ? (std::isfinite(err[w]) ? std::pow((best + 1e-12) / (err[w] + 1e-12), 4) : 0.0) : 1.0;
         s += wgt * sub[w];
         navg += wgt * all[w].averages;
         wsum += wgt;

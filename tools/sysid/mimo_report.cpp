@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The frequency-response matrix as JSON and as a PNG grid (one column per input, three rows per
 // output: magnitude, phase, coherence).
 #include <cmath>
@@ -40,9 +41,10 @@ nlohmann::json to_json(const MimoResponse& fr) {
                     {"phase_deg", finite_or_null(e.phase_deg)},
                     {"partial_coherence", finite_or_null(e.coherence)},
                     {"random_error", finite_or_null(e.random_error)},
-                    {"single_input", {{"magnitude_db", finite_or_null(mag1)},
-                                      {"phase_deg_wrapped", finite_or_null(ph1)},
-                                      {"coherence", finite_or_null(e.coherence_single)}}}});
+                    {"single_input",
+                     {{"magnitude_db", finite_or_null(mag1)},
+                      {"phase_deg_wrapped", finite_or_null(ph1)},
+                      {"coherence", finite_or_null(e.coherence_single)}}}});
     }
   }
   j["elements"] = el;

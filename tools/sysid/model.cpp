@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Transfer functions: evaluation, roots, and exact simulation of a delayed model on sampled input.
 #include <cmath>
 #include <sstream>
@@ -61,8 +62,8 @@ void check_model(const TransferFunction& m) {
   if (m.den.empty() || m.num.empty()) throw Error("model: empty numerator or denominator");
   if (m.den[0] != 1.0) throw Error("model: the denominator must be monic (leading coefficient 1)");
   if (m.den_order() > kMaxOrder) {
-    throw Error("model: denominator order " + std::to_string(m.den_order()) + " is above " +
-                std::to_string(kMaxOrder) + ", the most quad-sysid fit writes");
+    throw Error("model: denominator order " + std::to_string(m.den_order()) + " is above " + std::to_string(kMaxOrder) +
+                ", the most quad-sysid fit writes");
   }
   if (m.num_order() > m.den_order()) {
     throw Error("model: numerator order " + std::to_string(m.num_order()) + " exceeds denominator order " +
@@ -91,8 +92,7 @@ std::vector<std::complex<double>> roots(const std::vector<double>& p) {
   return out;
 }
 
-std::vector<double> simulate(const TransferFunction& model, const std::vector<double>& u, double dt_s,
-                             InputHold hold) {
+std::vector<double> simulate(const TransferFunction& model, const std::vector<double>& u, double dt_s, InputHold hold) {
   check_model(model);
   if (!(dt_s > 0) || !std::isfinite(dt_s)) throw Error("simulate: the sample step must be > 0");
   const long n_samples = (long)u.size();
@@ -147,8 +147,8 @@ std::vector<double> simulate(const TransferFunction& model, const std::vector<do
     return y;
   }
 
-  const SubStep first = discretize(a, b, eps);            // [k dt, k dt + eps)
-  const SubStep second = discretize(a, b, dt_s - eps);    // [k dt + eps, (k + 1) dt)
+  const SubStep first = discretize(a, b, eps);          // [k dt, k dt + eps)
+  const SubStep second = discretize(a, b, dt_s - eps);  // [k dt + eps, (k + 1) dt)
   Eigen::VectorXd x = Eigen::VectorXd::Zero(m);
   // In equilibrium with the input held at u[0] before the record (at rest if A is singular).
   Eigen::FullPivLU<Eigen::MatrixXd> lu(a);

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Reports: JSON, a one-line model description, and the PNG figures.
 #include <cmath>
 #include <sstream>
@@ -284,12 +285,27 @@ void plot_validation(const std::string& png_path, const Validation& v, const std
   f.height_px = 900;
   std::vector<double> err(v.t_s.size());
   for (size_t i = 0; i < err.size(); ++i) err[i] = v.measured[i] - v.predicted[i];
-  plot::Panel in{input_name + " (less its trim " + num_str(v.input_trim) + ")", "time (s)", input_name, false, false,
-                 0, 0, {{input_name, v.t_s, v.input, "lines", 2}}};
-  plot::Panel out{output_name, "time (s)", output_name, false, false, 0, 0,
-                  {{"measured", v.t_s, v.measured, "lines", 2}, {"model", v.t_s, v.predicted, "lines", 2}}};
+  plot::Panel in{input_name + " (less its trim " + num_str(v.input_trim) + ")",
+                 "time (s)",
+                 input_name,
+                 false,
+                 false,
+                 0,
+                 0,
+                 {{input_name, v.t_s, v.input, "lines", 2}}};
+  plot::Panel out{
+      output_name, "time (s)",
+      output_name, false,
+      false,       0,
+      0,           {{"measured", v.t_s, v.measured, "lines", 2}, {"model", v.t_s, v.predicted, "lines", 2}}};
   plot::Panel e{"error (measured - model): Theil U " + num_str(v.theil) + ", NRMSE " + num_str(v.nrmse),
-                "time (s)", output_name, false, false, 0, 0, {{"error", v.t_s, err, "lines", 1}}};
+                "time (s)",
+                output_name,
+                false,
+                false,
+                0,
+                0,
+                {{"error", v.t_s, err, "lines", 1}}};
   f.panels = {in, out, e};
   std::string msg;
   if (!plot::render_png(png_path, f, &msg)) throw Error(msg);

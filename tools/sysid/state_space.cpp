@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Structured state-space identification in the frequency domain (CIFER DERIVID): named
 // stability and control derivatives and delays, fitted to the conditioned frequency-response
 // matrix with the NAVFIT cost summed over the coherent pairs.
@@ -25,18 +26,19 @@ using detail::kPhaseWeight;
 using json = nlohmann::json;
 constexpr size_t kMaxStates = 24;
 
-
-
 std::vector<std::string> names(const json& j, const char* key, size_t max) {
   if (!j.contains(key)) throw Error(std::string("structure: no \"") + key + "\" list");
   const json& v = j.at(key);
-  if (!v.is_array() || v.empty()) throw Error(std::string("structure: \"") + key + "\" must be a non-empty list of names");
+  if (!v.is_array() || v.empty())
+    throw Error(std::string("structure: \"") + key + "\" must be a non-empty list of names");
   if (v.size() > max) throw Error(std::string("structure: more than ") + std::to_string(max) + " " + key);
   std::vector<std::string> out;
   for (const json& n : v) {
-    if (!n.is_string() || n.get<std::string>().empty()) throw Error(std::string("structure: \"") + key + "\" holds a non-name");
+    if (!n.is_string() || n.get<std::string>().empty())
+      throw Error(std::string("structure: \"") + key + "\" holds a non-name");
     const std::string s = n.get<std::string>();
-    if (std::find(out.begin(), out.end(), s) != out.end()) throw Error(std::string("structure: \"") + key + "\" names '" + s + "' twice");
+    if (std::find(out.begin(), out.end(), s) != out.end())
+      throw Error(std::string("structure: \"") + key + "\" names '" + s + "' twice");
     out.push_back(s);
   }
   return out;
@@ -61,7 +63,8 @@ StateSpaceStructure structure_from_json(const json& j) {
   if (!j.is_object()) throw Error("structure: expected a JSON object (docs/sysid.md)");
   for (auto it = j.begin(); it != j.end(); ++it) {
     static const char* known[] = {"states", "inputs", "outputs", "parameters", "A", "B", "delays", "note", "source"};
-    if (std::find_if(std::begin(known), std::end(known), [&](const char* k) { return it.key() == k; }) == std::end(known)) {
+    if (std::find_if(std::begin(known), std::end(known), [&](const char* k) { return it.key() == k; }) ==
+        std::end(known)) {
       throw Error("structure: unknown key \"" + it.key() + "\" (states, inputs, outputs, parameters, A, B, delays)");
     }
   }
@@ -72,11 +75,13 @@ StateSpaceStructure structure_from_json(const json& j) {
   std::map<std::string, int> index;
   if (j.contains("parameters")) {
     const json& ps = j.at("parameters");
-    if (!ps.is_object()) throw Error("structure: \"parameters\" must be an object of name: value or {value, fixed, model}");
+    if (!ps.is_object())
+      throw Error("structure: \"parameters\" must be an object of name: value or {value, fixed, model}");
     for (auto it = ps.begin(); it != ps.end(); ++it) {
       StateSpaceStructure::Param p;
       p.name = it.key();
-      if (p.name.empty() || p.name[0] == '-') throw Error("structure: parameter name '" + p.name + "' must not start with '-'");
+      if (p.name.empty() || p.name[0] == '-')
+        throw Error("structure: parameter name '" + p.name + "' must not start with '-'");
       const std::string where = "parameter " + p.name;
       if (it.value().is_object()) {
         for (auto f = it.value().begin(); f != it.value().end(); ++f) {
@@ -121,17 +126,18 @@ StateSpaceStructure structure_from_json(const json& j) {
     if (!j.contains(key)) throw Error(std::string("structure: no \"") + key + "\" matrix");
     const json& v = j.at(key);
     if (!v.is_array() || v.size() != s.states.size()) {
-      throw Error(std::string("structure: \"") + key + "\" must have one row per state (" + std::to_string(s.states.size()) + ")");
+      throw Error(std::string("structure: \"") + key + "\" must have one row per state (" +
+                  std::to_string(s.states.size()) + ")");
     }
     for (size_t r = 0; r < v.size(); ++r) {
       if (!v[r].is_array() || v[r].size() != cols) {
-        throw Error(std::string("structure: \"") + key + "\" row " + std::to_string(r + 1) + " (" + s.states[r] + ") must have " +
-                    std::to_string(cols) + " entries");
+        throw Error(std::string("structure: \"") + key + "\" row " + std::to_string(r + 1) + " (" + s.states[r] +
+                    ") must have " + std::to_string(cols) + " entries");
       }
       std::vector<StateSpaceStructure::Entry> row;
       for (size_t c = 0; c < cols; ++c) {
-        row.push_back(entry(v[r][c], std::string(key) + "[" + s.states[r] + "][" +
-                                         (key[0] == 'A' ? s.states[c] : s.inputs[c]) + "]"));
+        row.push_back(entry(
+            v[r][c], std::string(key) + "[" + s.states[r] + "][" + (key[0] == 'A' ? s.states[c] : s.inputs[c]) + "]"));
       }
       m->push_back(row);
     }
@@ -140,7 +146,8 @@ StateSpaceStructure structure_from_json(const json& j) {
   matrix("B", s.inputs.size(), &s.b);
   if (j.contains("delays")) {
     const json& v = j.at("delays");
-    if (!v.is_array() || v.size() != s.inputs.size()) throw Error("structure: \"delays\" must have one entry per input");
+    if (!v.is_array() || v.size() != s.inputs.size())
+      throw Error("structure: \"delays\" must have one entry per input");
     for (size_t i = 0; i < v.size(); ++i) s.delays.push_back(entry(v[i], "delays[" + s.inputs[i] + "]"));
   } else {
     s.delays.assign(s.inputs.size(), StateSpaceStructure::Entry());
@@ -156,7 +163,8 @@ StateSpaceStructure structure_from_json(const json& j) {
     s.output_state.push_back((int)(it - s.states.begin()));
   }
   for (size_t p = 0; p < s.params.size(); ++p) {
-    if (!referenced[p]) throw Error("structure: parameter '" + s.params[p].name + "' appears in neither A, B nor delays");
+    if (!referenced[p])
+      throw Error("structure: parameter '" + s.params[p].name + "' appears in neither A, B nor delays");
   }
   return s;
 }
@@ -228,7 +236,6 @@ std::vector<cd> state_space_response(const StateSpaceStructure& s, const std::ve
 }
 
 namespace {
-
 
 // Equation-error start (all states measured): at each coherent frequency the response columns
 // X_i (states per unit of input i) satisfy jw X_i = A X_i + B_i e^(-jw tau_i), linear in the
@@ -333,8 +340,8 @@ bool equation_error_start(const MimoResponse& fr, const StateSpaceStructure& st,
 }
 
 struct Point {
-  size_t pair;   // output * inputs + input
-  size_t freq;   // grid index
+  size_t pair;                     // output * inputs + input
+  size_t freq;                     // grid index
   double w, weight, sigma, cells;  // W_g, random error, grid points per resolution cell
   cd h;
 };
@@ -342,11 +349,11 @@ struct Point {
 // The problem over the free parameters; residuals whose squares sum to sum_pairs J.
 struct Problem {
   const StateSpaceStructure& s;
-  std::vector<int> free;            // parameter indices
+  std::vector<int> free;  // parameter indices
   std::vector<Point> pts;
-  std::vector<double> pair_scale;   // 20 / n of each pair
+  std::vector<double> pair_scale;  // 20 / n of each pair
   std::vector<double> theta0;
-  std::vector<double> freqs;        // distinct grid frequencies used
+  std::vector<double> freqs;                 // distinct grid frequencies used
   std::vector<std::vector<size_t>> at_freq;  // points per distinct frequency
 
   std::vector<double> full(const Eigen::VectorXd& x) const {
@@ -448,7 +455,8 @@ StateSpaceFit fit_state_space(const MimoResponse& fr, const StateSpaceStructure&
         pb.pair_scale[e] = 20.0 / (double)use.size();
         for (size_t g : use) {
           const double cells = fr.points_per_cell[o][g];
-          pb.pts.push_back({e, g, fr.w_rad_s[g], coherence_weight(el.coherence[g]), el.random_error[g], cells, el.h[g]});
+          pb.pts.push_back(
+              {e, g, fr.w_rad_s[g], coherence_weight(el.coherence[g]), el.random_error[g], cells, el.h[g]});
         }
       }
       res.pairs.push_back(pf);
@@ -458,8 +466,9 @@ StateSpaceFit fit_state_space(const MimoResponse& fr, const StateSpaceStructure&
   for (const PairFit& p : res.pairs) used_pairs += p.used;
   if (used_pairs == 0 || pb.pts.size() < 2 * pb.free.size()) {
     res.refused = true;
-    res.refusal = "no input/output pair has " + std::to_string(opt.min_points) + " frequencies with partial coherence >= " +
-                  fmt(opt.coherence_min, 2) + " in its input's band: nothing to fit";
+    res.refusal = "no input/output pair has " + std::to_string(opt.min_points) +
+                  " frequencies with partial coherence >= " + fmt(opt.coherence_min, 2) +
+                  " in its input's band: nothing to fit";
     return res;
   }
   for (size_t k = 0; k < pb.pts.size(); ++k) {
@@ -590,10 +599,12 @@ StateSpaceFit fit_state_space(const MimoResponse& fr, const StateSpaceStructure&
     }
     res.parameters.push_back(par);
   }
-  if (!invertible) res.warnings.push_back("the parameters are not all identifiable from these pairs (singular information matrix)");
+  if (!invertible)
+    res.warnings.push_back("the parameters are not all identifiable from these pairs (singular information matrix)");
   for (const PairFit& p : res.pairs) {
     if (p.used && p.cost_J > 200) {
-      res.warnings.push_back(p.output + "/" + p.input + ": J = " + fmt(p.cost_J) + " > 200: the structure misses this response");
+      res.warnings.push_back(p.output + "/" + p.input + ": J = " + fmt(p.cost_J) +
+                             " > 200: the structure misses this response");
     }
   }
   if (res.cost_ave > kAcceptableCost) res.warnings.push_back("J_ave = " + fmt(res.cost_ave) + " > 100");
@@ -609,7 +620,8 @@ StateSpaceFit fit_state_space(const MimoResponse& fr, const StateSpaceStructure&
     }
   }
   for (size_t i = 0; i < tau.size(); ++i) {
-    if (tau[i] < 0) res.warnings.push_back("the delay of " + st.inputs[i] + " went negative (" + fmt(tau[i]) + " s): fix it at 0");
+    if (tau[i] < 0)
+      res.warnings.push_back("the delay of " + st.inputs[i] + " went negative (" + fmt(tau[i]) + " s): fix it at 0");
   }
   return res;
 }
@@ -632,7 +644,10 @@ json to_json(const StateSpaceFit& fit) {
   j["state_space"] = model;
   json pairs = json::array();
   for (const PairFit& p : fit.pairs) {
-    pairs.push_back({{"input", p.input}, {"output", p.output}, {"used", p.used}, {"points", p.points},
+    pairs.push_back({{"input", p.input},
+                     {"output", p.output},
+                     {"used", p.used},
+                     {"points", p.points},
                      {"cost_J", std::isfinite(p.cost_J) ? json(p.cost_J) : json(nullptr)}});
   }
   j["pairs"] = pairs;
@@ -650,7 +665,8 @@ std::vector<std::vector<double>> simulate_state_space(const StateSpaceStructure&
   std::vector<double> tau;
   matrices(s, s.values(), &a, &b, &tau);
   const int n = (int)a.rows(), m = (int)b.cols();
-  if ((int)u.size() != m) throw Error("simulate: " + std::to_string(u.size()) + " inputs for a model of " + std::to_string(m));
+  if ((int)u.size() != m)
+    throw Error("simulate: " + std::to_string(u.size()) + " inputs for a model of " + std::to_string(m));
   const size_t len = u.empty() ? 0 : u[0].size();
   // Sub-steps of dt/10 resolve the delays to a twentieth of a step; each sub-step holds the
   // delayed, held input (exact zoh on the sub-step).

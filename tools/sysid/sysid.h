@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // sysid.h - frequency-domain system identification from flight logs, after CIFER (Tischler &
 // Remple, "Aircraft and Rotorcraft System Identification"), the tool the paper used:
 //   log (CSV) -> segment (one input, one output, uniform time) -> frequency response by
@@ -32,12 +33,12 @@ struct Error : std::runtime_error {
 // A CSV file with a header row: one column per name, every value a double (NaN where a field
 // is "nan" or not a number; the segment reader refuses those in the columns it uses).
 struct Table {
-  std::string source;                        // file name, for messages
+  std::string source;  // file name, for messages
   std::vector<std::string> names;
   std::vector<std::vector<double>> columns;  // columns[c][row]
   std::vector<int> line;                     // file line of each row, for messages
   size_t rows() const { return line.size(); }
-  int find(const std::string& name) const;   // -1 if absent
+  int find(const std::string& name) const;  // -1 if absent
 };
 
 // Reads a comma-separated file (also ';' or tab, taken from the header line). Blank lines and
@@ -50,17 +51,17 @@ Table parse_csv(std::istream& in, const std::string& source, std::string* note =
 struct Segment {
   std::vector<double> t_s, input, output;
   double dt_s = 0;
-  bool resampled = false;   // linear interpolation onto a uniform grid was needed
-  double jitter = 0;        // max |dt - median dt| / median dt in the raw log
+  bool resampled = false;  // linear interpolation onto a uniform grid was needed
+  double jitter = 0;       // max |dt - median dt| / median dt in the raw log
 };
 
 struct SegmentRequest {
   std::string input, output;
-  std::string time;                 // empty: the first of "t_s", "time_s", "t", "time"
+  std::string time;  // empty: the first of "t_s", "time_s", "t", "time"
   bool has_t0 = false, has_t1 = false;
-  double t0_s = 0, t1_s = 0;        // window, inclusive
+  double t0_s = 0, t1_s = 0;  // window, inclusive
   size_t min_samples = 64;
-  bool require_excited_input = true;   // refuse a constant input (nothing to identify)
+  bool require_excited_input = true;  // refuse a constant input (nothing to identify)
   bool require_varying_output = true;
 };
 
@@ -111,8 +112,7 @@ std::vector<std::complex<double>> roots(const std::vector<double>& descending);
 // describes, starting at rest; the input before the first sample is taken as u[0]. Uses a
 // state-space realization discretized with matrix exponentials over the two parts of each step
 // that the (fractional) delay creates, so the delay needs no rounding to whole samples.
-std::vector<double> simulate(const TransferFunction& model, const std::vector<double>& u,
-                             double dt_s, InputHold hold);
+std::vector<double> simulate(const TransferFunction& model, const std::vector<double>& u, double dt_s, InputHold hold);
 
 // ---------------------------------------------------------------------------------------------
 // Frequency response
@@ -126,16 +126,16 @@ struct FrequencyResponseOptions {
 
 struct FrequencyResponse {
   std::vector<double> w_rad_s;
-  std::vector<std::complex<double>> h;      // composite H = Gxy / Gxx (hold removed)
+  std::vector<std::complex<double>> h;  // composite H = Gxy / Gxx (hold removed)
   std::vector<double> magnitude_db, phase_deg, coherence;
-  std::vector<double> random_error;         // random error of |H| (relative) and phase (rad), for
-                                            // the composite's coherence and averages, few-average
-                                            // corrected
-  std::vector<double> gxx, gyy;             // one-sided auto-spectra, units^2 per rad/s
-  std::vector<int> window;                  // index of the window with the lowest random error
-  std::vector<double> windows_s;            // the windows used
-  std::vector<double> averages;             // effective independent averages of each window
-  bool trim_start = false, trim_end = false; // record starts/ends in trim (extended there)
+  std::vector<double> random_error;           // random error of |H| (relative) and phase (rad), for
+                                              // the composite's coherence and averages, few-average
+                                              // corrected
+  std::vector<double> gxx, gyy;               // one-sided auto-spectra, units^2 per rad/s
+  std::vector<int> window;                    // index of the window with the lowest random error
+  std::vector<double> windows_s;              // the windows used
+  std::vector<double> averages;               // effective independent averages of each window
+  bool trim_start = false, trim_end = false;  // record starts/ends in trim (extended there)
   double dt_s = 0;
   InputHold hold = InputHold::kZeroOrder;
 };
@@ -149,9 +149,8 @@ double random_error(double coherence, double averages);
 // plain formula understates it about 1.6-fold with this tool's longest windows.
 double random_error_few_averages(double coherence, double averages);
 
-FrequencyResponse estimate_frequency_response(const std::vector<double>& input,
-                                              const std::vector<double>& output, double dt_s,
-                                              const FrequencyResponseOptions& options);
+FrequencyResponse estimate_frequency_response(const std::vector<double>& input, const std::vector<double>& output,
+                                              double dt_s, const FrequencyResponseOptions& options);
 
 // ---------------------------------------------------------------------------------------------
 // Transfer-function fit (CIFER NAVFIT cost)
@@ -164,9 +163,9 @@ struct FitOptions {
   int num_order = 0;
   int den_order = 1;
   bool fit_delay = false;
-  double delay_max_s = 0.5;      // upper end of the delay scan
-  double w_min_rad_s = 0;        // band; both 0: where the input autospectrum is within 30 dB
-  double w_max_rad_s = 0;        //   of its peak
+  double delay_max_s = 0.5;  // upper end of the delay scan
+  double w_min_rad_s = 0;    // band; both 0: where the input autospectrum is within 30 dB
+  double w_max_rad_s = 0;    //   of its peak
   double coherence_min = kCoherenceMin;
   // Coefficients held at a value: "b<k>" for the s^k numerator term, "a<k>" for the s^k
   // denominator term (k < den order), "tau" for the delay. E.g. {"b0", 0} for a zero at s = 0.
@@ -177,30 +176,29 @@ struct Parameter {
   std::string name;
   double value = 0;
   bool fixed = false;
-  double cr_bound = 0;        // Cramer-Rao bound sqrt((H^-1)_ii), H the Hessian of J
-  double insensitivity = 0;   // 1 / sqrt(H_ii)
+  double cr_bound = 0;       // Cramer-Rao bound sqrt((H^-1)_ii), H the Hessian of J
+  double insensitivity = 0;  // 1 / sqrt(H_ii)
 };
 
 struct FitResult {
   TransferFunction model;
-  bool refused = false;            // too little coherent data: no model
+  bool refused = false;  // too little coherent data: no model
   std::string refusal;
   double cost_J = 0;
-  double coherence_mean = 0;       // mean g2 over every frequency in the band
+  double coherence_mean = 0;  // mean g2 over every frequency in the band
   double band_lo_rad_s = 0, band_hi_rad_s = 0;
   int points_in_band = 0, points_used = 0;
-  std::vector<bool> used;          // per frequency of the response
+  std::vector<bool> used;  // per frequency of the response
   std::vector<Parameter> parameters;
   std::vector<std::complex<double>> poles, zeros;
   std::vector<std::string> warnings;
-  std::string quality;             // "good", "acceptable", "poor", "refused"
+  std::string quality;  // "good", "acceptable", "poor", "refused"
 };
 
 // CIFER's cost over the frequencies marked in `used`:
 //   J = (20/nw) sum W_g [(|H|dB - |T|dB)^2 + 0.01745 (phase difference in deg)^2],
 //   W_g = [1.58 (1 - exp(-g2))]^2, phase difference wrapped to +-180 deg.
-double cifer_cost(const FrequencyResponse& fr, const std::vector<bool>& used,
-                  const TransferFunction& model);
+double cifer_cost(const FrequencyResponse& fr, const std::vector<bool>& used, const TransferFunction& model);
 
 // Throws Error if the options themselves are wrong (orders, band, --fix names and values,
 // thresholds), before any data is read: a command-line error, not a bad log.
@@ -215,20 +213,19 @@ FitResult fit_transfer_function(const FrequencyResponse& fr, const FitOptions& o
 
 struct Validation {
   std::vector<double> t_s, input, measured, predicted;
-  double input_trim = 0;    // input reference subtracted before simulating
-  double output_bias = 0;   // constant added to the model output (least squares)
-  double rms_error = 0;     // in output units
-  double nrmse = 0;         // ||y - yhat|| / ||y - mean(y)||
-  double theil = 0;         // Theil's U on deviations from trim
-  double peak_error = 0;    // max |y - yhat|
+  double input_trim = 0;   // input reference subtracted before simulating
+  double output_bias = 0;  // constant added to the model output (least squares)
+  double rms_error = 0;    // in output units
+  double nrmse = 0;        // ||y - yhat|| / ||y - mean(y)||
+  double theil = 0;        // Theil's U on deviations from trim
+  double peak_error = 0;   // max |y - yhat|
   double peak_error_t_s = 0;
-  double measured_peak = 0; // max |y - trim| for scale
+  double measured_peak = 0;  // max |y - trim| for scale
 };
 
 // Simulates `model` on the segment's input (less its trim, the mean of the first trim_s) and
 // compares with the measured output after removing one output bias by least squares.
-Validation validate(const TransferFunction& model, const Segment& segment, InputHold hold,
-                    double trim_s = 0.2);
+Validation validate(const TransferFunction& model, const Segment& segment, InputHold hold, double trim_s = 0.2);
 
 // ---------------------------------------------------------------------------------------------
 // Reports
@@ -249,7 +246,8 @@ std::string describe(const TransferFunction& model);
 // The model's phase on w_rad_s (deg), unwrapped along it and shifted by whole turns so that the
 // value at index `at` is within 180 deg of near_deg (at >= size: no shift).
 std::vector<double> unwrapped_phase_deg(const TransferFunction& model, const std::vector<double>& w_rad_s,
-                                        double near_deg, size_t at);  // "2.305 s / (s^2 + 3.894 s + 3.967) e^(-0.197 s)"
+                                        double near_deg,
+                                        size_t at);  // "2.305 s / (s^2 + 3.894 s + 3.967) e^(-0.197 s)"
 
 // PNG figures through gnuplot (tools/plot): Bode magnitude and phase with the model, and the
 // coherence with the 0.6 line; and a validation time history. Throw Error on failure.
@@ -257,7 +255,6 @@ void plot_bode(const std::string& png_path, const FrequencyResponse& fr, const F
                const std::string& title);
 void plot_validation(const std::string& png_path, const Validation& v, const std::string& title,
                      const std::string& input_name = "input", const std::string& output_name = "output");
-
 
 // ---------------------------------------------------------------------------------------------
 // Several inputs (CIFER MISOSA) and a structured state-space model (DERIVID)
@@ -286,22 +283,22 @@ MimoData extract_mimo(const Table& table, const MimoRequest& request);
 
 // One element of the frequency-response matrix: output `output` over input `input`.
 struct MimoElement {
-  std::vector<std::complex<double>> h;       // conditioned on the other inputs (hold removed)
+  std::vector<std::complex<double>> h;  // conditioned on the other inputs (hold removed)
   std::vector<double> magnitude_db, phase_deg;
-  std::vector<double> coherence;             // partial coherence (the others' part removed)
-  std::vector<double> random_error;          // of |H| (relative) and phase (rad), from the
-                                             // partial coherence and n - (inputs - 1) averages
+  std::vector<double> coherence;               // partial coherence (the others' part removed)
+  std::vector<double> random_error;            // of |H| (relative) and phase (rad), from the
+                                               // partial coherence and n - (inputs - 1) averages
   std::vector<std::complex<double>> h_single;  // plain single-input estimate G_iy / G_ii
   std::vector<double> coherence_single;        // its ordinary coherence
 };
 struct MimoResponse {
   std::vector<std::string> input_names, output_names;
   std::vector<double> w_rad_s;
-  std::vector<MimoElement> elements;                // [output * inputs + input]
+  std::vector<MimoElement> elements;                    // [output * inputs + input]
   std::vector<std::vector<double>> multiple_coherence;  // [output][frequency]: all inputs together
-  std::vector<std::vector<double>> gxx;             // [input][frequency] autospectra
-  std::vector<std::vector<double>> points_per_cell; // [output][frequency]: grid points per
-                                                    // resolution cell of the dominant window
+  std::vector<std::vector<double>> gxx;                 // [input][frequency] autospectra
+  std::vector<std::vector<double>> points_per_cell;     // [output][frequency]: grid points per
+                                                        // resolution cell of the dominant window
   std::vector<double> windows_s, averages;
   double dt_s = 0;
   InputHold hold = InputHold::kZeroOrder;
@@ -333,7 +330,7 @@ struct StateSpaceStructure {
   };
   struct Param {
     std::string name;
-    double value = 0;    // initial (in a structure) or identified (after a fit)
+    double value = 0;  // initial (in a structure) or identified (after a fit)
     bool fixed = false;
     double model = NAN;  // the model's value beside it (quad-model's linearization), if known
   };
@@ -341,8 +338,8 @@ struct StateSpaceStructure {
   std::vector<std::vector<Entry>> a, b;  // a[row][col], b[row][input]
   std::vector<Entry> delays;             // per input, s
   std::vector<Param> params;
-  std::vector<int> output_state;         // state index of each output
-  std::vector<double> values() const;    // every parameter's value
+  std::vector<int> output_state;       // state index of each output
+  std::vector<double> values() const;  // every parameter's value
 };
 
 // Reads a structure (docs/sysid.md); one-line Error naming what is wrong.
@@ -364,11 +361,11 @@ struct PairFit {
   double cost_J = 0;  // the pair's NAVFIT cost at the solution (also for pairs left out)
 };
 struct StateSpaceFit {
-  StateSpaceStructure model;           // the structure with the identified values
-  std::vector<Parameter> parameters;   // free and fixed, with Cramer-Rao bounds, insensitivities
+  StateSpaceStructure model;                 // the structure with the identified values
+  std::vector<Parameter> parameters;         // free and fixed, with Cramer-Rao bounds, insensitivities
   std::vector<std::string> correlated_with;  // per parameter: the one it trades off most with
   std::vector<PairFit> pairs;
-  double cost_ave = 0;                 // J averaged over the pairs used (CIFER's J_ave)
+  double cost_ave = 0;                    // J averaged over the pairs used (CIFER's J_ave)
   std::vector<std::string> undetermined;  // CR > 20 % or insensitivity > 10 %: drop or fix them
   std::vector<std::string> warnings;
   bool refused = false;

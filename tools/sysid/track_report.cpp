@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "track_report.h"
 
 #include <cmath>
@@ -59,11 +60,17 @@ int run_track(const TrackOptions& o) {
     if (reached) from = reached_at;
     std::cout << k + 1 << "         " << f(wn[k]) << "  " << f(we[k]) << "  " << f(radius) << "  " << f(best) << "  "
               << f(t[at]) << "  " << (reached ? "yes" : "NO") << "\n";
-    jw.push_back({{"north_m", wn[k]}, {"east_m", we[k]}, {"radius_m", radius}, {"closest_m", best}, {"closest_t_s", t[at]},
-                  {"reached", reached}, {"reached_t_s", reached ? nlohmann::json(t[reached_at]) : nlohmann::json(nullptr)}});
+    jw.push_back({{"north_m", wn[k]},
+                  {"east_m", we[k]},
+                  {"radius_m", radius},
+                  {"closest_m", best},
+                  {"closest_t_s", t[at]},
+                  {"reached", reached},
+                  {"reached_t_s", reached ? nlohmann::json(t[reached_at]) : nlohmann::json(nullptr)}});
   }
   cli_io::Outputs out;
-  if (!o.json.empty()) out.add(o.json, nlohmann::json{{"track", o.track}, {"waypoints", jw}, {"all_reached", all}}.dump(1) + "\n");
+  if (!o.json.empty())
+    out.add(o.json, nlohmann::json{{"track", o.track}, {"waypoints", jw}, {"all_reached", all}}.dump(1) + "\n");
   if (!o.plot.empty()) {
     plot::Figure fig;
     fig.title = "track against the waypoints (" + o.track + ")";

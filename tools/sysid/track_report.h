@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // track_report.h - quad-sysid track: a flown track against the mission's waypoints (the
 // `./tools/demo --mission` figure). Columns (docs/sysid.md, "Mission track"):
 //   track CSV:     t_s, north_m, east_m [, alt_m]   (north/east of the mission origin, m)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Time-domain validation (CIFER VERIFY): the identified model, with its delay, driven by the
 // logged input of another manoeuvre, against the logged output.
 #include <algorithm>
@@ -47,7 +48,6 @@ void score(const std::vector<double>& measured, const std::vector<double>& sim, 
 }
 
 }  // namespace
-
 
 Validation validate(const TransferFunction& model, const Segment& seg, InputHold hold, double trim_s) {
   check_model(model);

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // adc.h - the ATmega2560's 10-bit ADC, one conversion at a time, never waited for: start() a
 // channel, and a later read() (the next task run) takes the result. AVcc (5 V on the Mega) is the
 // reference; the ADC clock is 16 MHz / 128 = 125 kHz (the datasheet wants 50-200 kHz for full

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // board.h - the board's clock and memory sizes, as the build defines them (cmake/QuadBoard.cmake,
 // one place for both builds): everything that depends on them derives from these.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // clock.h - time base and the main-loop tick, from Timer5 at clk/8 (0.5 us per tick).
 //
 // Timestamps are 32-bit and wrap (ticks every 2147 s, microseconds every 71.6 min); compare

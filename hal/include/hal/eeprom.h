@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // eeprom.h - the ATmega2560's 4 KiB EEPROM (calibration and parameters).
 #pragma once
 

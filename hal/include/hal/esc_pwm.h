@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // esc_pwm.h - four ESC outputs as hardware PWM: Arduino pins 3 (PE5/OC3C), 5 (PE3/OC3A),
 // 6 (PH3/OC4A) and 7 (PH4/OC4B); Timer3 and Timer4 in fast PWM, TOP in ICRn, clk/8.
 //
@@ -11,12 +12,12 @@
 namespace hal {
 namespace esc {
 
-constexpr uint8_t kOutputCount = 4;    // channel 0..3 = pins 3, 5, 6, 7
+constexpr uint8_t kOutputCount = 4;  // channel 0..3 = pins 3, 5, 6, 7
 constexpr uint16_t kMinFrameHz = 50;
 constexpr uint16_t kMaxFrameHz = 490;  // the frame must stay longer than a 2000 us pulse
 constexpr uint16_t kMinPulseUs = 1000;
 constexpr uint16_t kMaxPulseUs = 2000;
-constexpr uint16_t kTicksPerUs = 2;    // 0.5 us resolution
+constexpr uint16_t kTicksPerUs = 2;  // 0.5 us resolution
 
 // Starts all four outputs at frame_hz with kMinPulseUs (motors stopped). False, and nothing
 // started, if frame_hz is outside [kMinFrameHz, kMaxFrameHz].

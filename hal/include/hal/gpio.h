@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // gpio.h - digital pins by port letter and bit, as in the ATmega2560 datasheet.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // hal.h - the hardware abstraction layer: the only code in the tree that touches registers.
 //
 // Dispatch is static: each header below declares plain functions, and CMake links exactly one

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // i2c.h - TWI (I2C) master on SDA = PD1 (pin 20), SCL = PD0 (pin 21).
 //
 // Every transfer carries a deadline and returns a Status; none can hang the loop. After a
@@ -29,24 +30,21 @@ struct Stats {
   uint16_t address_nacks;
   uint16_t data_nacks;
   uint16_t timeouts;
-  uint16_t bus_errors;   // bus errors and arbitration losses
-  uint16_t recoveries;   // recover_bus() calls
+  uint16_t bus_errors;  // bus errors and arbitration losses
+  uint16_t recoveries;  // recover_bus() calls
 };
 
 // clock_hz: SCL frequency, 400000 for the GY-80 sensors. Enables the internal pull-ups too.
 void init(uint32_t clock_hz);
 
 // 7-bit address. write: START, SLA+W, data..., STOP.
-Status write(uint8_t address, const uint8_t* data, uint8_t length,
-             uint16_t timeout_us = kDefaultTimeoutUs);
+Status write(uint8_t address, const uint8_t* data, uint8_t length, uint16_t timeout_us = kDefaultTimeoutUs);
 // START, SLA+R, length bytes (ACK all but the last), STOP.
-Status read(uint8_t address, uint8_t* data, uint8_t length,
-            uint16_t timeout_us = kDefaultTimeoutUs);
+Status read(uint8_t address, uint8_t* data, uint8_t length, uint16_t timeout_us = kDefaultTimeoutUs);
 // Register-style access: START, SLA+W, reg, repeated START, SLA+R, length bytes, STOP.
 Status read_registers(uint8_t address, uint8_t reg, uint8_t* data, uint8_t length,
                       uint16_t timeout_us = kDefaultTimeoutUs);
-Status write_register(uint8_t address, uint8_t reg, uint8_t value,
-                      uint16_t timeout_us = kDefaultTimeoutUs);
+Status write_register(uint8_t address, uint8_t reg, uint8_t value, uint16_t timeout_us = kDefaultTimeoutUs);
 
 // ---- queued reads, run by the TWI interrupt while the CPU computes ---------------------------
 // A register read (START, SLA+W, reg, repeated START, SLA+R, length bytes, ACK all but the last)
@@ -60,7 +58,7 @@ struct ReadJob {
   uint8_t address;  // 7-bit
   uint8_t reg;
   uint8_t* data;
-  uint8_t length;   // >= 1
+  uint8_t length;  // >= 1
   // Set by the HAL:
   uint16_t timeout_us;
   uint32_t deadline_ticks;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // progmem.h - constant strings kept in flash on the AVR (SRAM is 8 KiB), plain memory on the host.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // pulse_capture.h - receiver pulse widths on PK0..PK6 (Arduino A8..A14) by pin-change interrupt
 // (PCINT16..22, PCIE2), timestamped with the 0.5 us clock. PK6 is channel 7 (the altitude-hold
 // switch, docs/altitude.md); a six-channel receiver leaves it silent.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // ring_buffer.h - single-producer single-consumer byte FIFO over storage its owner provides.
 //
 // One side is an ISR, the other the main loop. Each index is written by one side only and is
@@ -17,12 +18,11 @@ class ByteRing {
   // capacity must be a power of two from 2 to 128; anything else yields a ring of capacity 0
   // that rejects every byte (and counts it), so a configuration slip is visible, not a crash.
   ByteRing(uint8_t* storage, uint8_t capacity)
-      : data_(storage), mask_(valid_capacity(capacity) ? (uint8_t)(capacity - 1) : 0),
+      : data_(storage),
+        mask_(valid_capacity(capacity) ? (uint8_t)(capacity - 1) : 0),
         capacity_(valid_capacity(capacity) ? capacity : 0) {}
 
-  static constexpr bool valid_capacity(uint8_t c) {
-    return c >= 2 && c <= kMaxCapacity && (c & (c - 1)) == 0;
-  }
+  static constexpr bool valid_capacity(uint8_t c) { return c >= 2 && c <= kMaxCapacity && (c & (c - 1)) == 0; }
 
   // Producer side.
   bool push(uint8_t byte) {

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // spi.h - SPI master on MISO 50 (PB3), MOSI 51 (PB2), SCK 52 (PB1), SS 53 (PB0).
 //
 // SS (PB0) is driven as an output: in master mode an input SS pulled low would silently drop

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // system.h - reset cause, watchdog and interrupt control.
 //
 // The AVR watchdog stays enabled after a watchdog reset (WDRF overrides WDE), and the stock Mega

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // uart.h - USART0..3 with interrupt-driven RX and TX rings.
 //
 // The caller owns the ring storage (hal/ring_buffer.h) and hands it over at open(), so an unused
@@ -15,10 +16,10 @@ enum class Port : uint8_t { kUsart0 = 0, kUsart1 = 1, kUsart2 = 2, kUsart3 = 3 }
 constexpr uint8_t kPortCount = 4;
 
 struct Stats {
-  uint16_t rx_dropped;   // bytes lost because the RX ring was full
-  uint16_t tx_dropped;   // bytes refused by write() because the TX ring was full
-  uint16_t rx_overrun;   // hardware data overrun (DOR): the ISR came too late
-  uint16_t rx_framing;   // framing or parity errors (byte discarded)
+  uint16_t rx_dropped;  // bytes lost because the RX ring was full
+  uint16_t tx_dropped;  // bytes refused by write() because the TX ring was full
+  uint16_t rx_overrun;  // hardware data overrun (DOR): the ISR came too late
+  uint16_t rx_framing;  // framing or parity errors (byte discarded)
 };
 
 // 8N1 at `baud` (U2X on; the UBRR error is below 2.2% from 4800 to 115200 baud at 16 MHz).

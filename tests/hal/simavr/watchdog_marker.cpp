@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // An AVR image for the watchdog check (watchdog_marker_test.cmake): prints the reset cause and a
 // retained-RAM byte, flips that byte, enables the watchdog, prints WDTCSR, then hangs so the watchdog fires (interrupt, then reset).
 // .init1 clears MCUSR as the Mega's stk500v2 bootloader does, so only hal/avr's .noinit marker

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # cmake -DSRC=<tree> -DWORK=<scratch> -DAVR_CXX=<avr-g++> -DSIMAVR=<simavr> -P watchdog_marker_test.cmake
 #
 # hal/avr's watchdog on the simulated ATmega2560 with MCUSR cleared before .init3, as the Mega's

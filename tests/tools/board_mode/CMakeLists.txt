@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # Board mode: the project's flash target and the real avrdude against the simulated Mega 2560
 # behind its real bootloader (tools/avrsim/board_mode.h, docs/simulator-board.md).
 add_executable(board_flash_driver board_flash_driver.cpp)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // board_flash_driver - test driver for board mode (not a user tool): runs the simulated Mega 2560
 // behind its real bootloader on a pty, runs a programmer command (the flash target, or avrdude
 // itself) against it, then checks what a user would check on a real board. Prints one
@@ -171,7 +172,8 @@ int main(int argc, char** argv) {
   app.add_option("--flash", flash_expect, "what the flash must hold afterwards (image and differs need --image)")
       ->check(CLI::IsMember({"image", "erased", "differs"}));
   app.add_flag("--banner", want_banner, "the application must print its banner after the programmer left");
-  app.add_flag("--terminal", terminal, "then open the port as a terminal at 115200 baud: the banner must come through it");
+  app.add_flag("--terminal", terminal,
+               "then open the port as a terminal at 115200 baud: the banner must come through it");
   app.add_flag("--watchdog", watchdog, "then stop the loop's tick and check the watchdog reset through the bootloader");
   app.add_option("--stuck-bit", stuck, "ADDR:BIT, a flash cell stuck at the complement of the image's bit");
   app.add_option("--timeout", timeout_s, "wall-clock seconds for each phase; a programmer still running is killed")
@@ -195,7 +197,9 @@ int main(int argc, char** argv) {
         stuck_addr < (long)avrsim::kMega2560BootByteAddress && stuck_bit >= 0 && stuck_bit <= 7)
       have = image_byte(image, (uint32_t)stuck_addr);
     if (have < 0) {
-      std::fprintf(stderr, "board_flash_driver: --stuck-bit needs ADDR:BIT (0-7) with ADDR inside the image and below the boot section\n");
+      std::fprintf(stderr,
+                   "board_flash_driver: --stuck-bit needs ADDR:BIT (0-7) with ADDR inside the image and below the boot "
+                   "section\n");
       return 2;
     }
     stuck_value = ((have >> stuck_bit) & 1) ^ 1;
@@ -255,10 +259,11 @@ int main(int argc, char** argv) {
     std::printf("board: programmer exit status %d after %.2f s wall, %.2f s simulated\n", prog.exit_code(), t1 - t0,
                 (double)board->cycles() / kCpuHz);
   }
-  std::printf("board: port opened %u times; %llu bytes to the board, %llu from it, %llu dropped"
-              " (port %u baud, USART0 %u baud); %.2f s wall spent pacing\n",
-              st.port_opens, (unsigned long long)st.bytes_to_board, (unsigned long long)st.bytes_from_board,
-              (unsigned long long)st.bytes_dropped_baud, st.port_baud, st.usart0_baud, st.paced_wait_s);
+  std::printf(
+      "board: port opened %u times; %llu bytes to the board, %llu from it, %llu dropped"
+      " (port %u baud, USART0 %u baud); %.2f s wall spent pacing\n",
+      st.port_opens, (unsigned long long)st.bytes_to_board, (unsigned long long)st.bytes_from_board,
+      (unsigned long long)st.bytes_dropped_baud, st.port_baud, st.usart0_baud, st.paced_wait_s);
   if (stop == Stop::kCrashed) fail("the simulated chip crashed");
   bool prog_ok = !prog.killed && prog.exit_code() == 0;
   if (programmer == "ok" && !prog_ok) fail("the programmer failed");
@@ -301,8 +306,7 @@ int main(int argc, char** argv) {
     const avrsim::McusrWrite* app_start = find_write(*board, 0, false, 0);
     std::printf("board: banner after the reset, %.0f ms simulated, %.2f s wall: %s\n",
                 (double)(board->cycles() - c0) / kCpuHz * 1e3, wall_s() - w0, banner.c_str());
-    if (app_start)
-      std::printf("board: the application's start-up code found MCUSR=0x%02X\n", app_start->before);
+    if (app_start) std::printf("board: the application's start-up code found MCUSR=0x%02X\n", app_start->before);
   }
 
   // Phase 3: a terminal on the port (screen PORT 115200) resets the board as the Arduino does;
@@ -338,9 +342,10 @@ int main(int argc, char** argv) {
         size_t at = seen.find("quadfc ");
         std::string line = seen.substr(at, seen.find('\n', at) - at);
         while (!line.empty() && line.back() == '\r') line.pop_back();
-        std::printf("board: terminal on the port: reset (MCUSR=0x%02X), banner %.2f s simulated, %.2f s wall after "
-                    "the open: %s\n", boot ? boot->before : 0, (double)(board->cycles() - c0) / kCpuHz,
-                    wall_s() - w0, line.c_str());
+        std::printf(
+            "board: terminal on the port: reset (MCUSR=0x%02X), banner %.2f s simulated, %.2f s wall after "
+            "the open: %s\n",
+            boot ? boot->before : 0, (double)(board->cycles() - c0) / kCpuHz, wall_s() - w0, line.c_str());
       }
       board->run([&] { return !board->port_open(); }, timeout_s);
     }
@@ -351,10 +356,12 @@ int main(int argc, char** argv) {
   if (watchdog) {
     size_t writes_before = board->mcusr_writes().size();
     const uint64_t c0 = board->cycles();
-    board->run([&] {
-      console.update();
-      return board->cycles() - c0 >= (uint64_t)(1.5 * kCpuHz);
-    }, timeout_s);
+    board->run(
+        [&] {
+          console.update();
+          return board->cycles() - c0 >= (uint64_t)(1.5 * kCpuHz);
+        },
+        timeout_s);
     print_console(console.text);
     if (find_write(*board, writes_before, true, 0)) {
       fail("the chip reset on its own within 1.5 s of the banner (is the loop kicking the watchdog?)");
@@ -385,10 +392,12 @@ int main(int argc, char** argv) {
       const double ms = (double)(boot->cycle - c_mask) / kCpuHz * 1e3;
       const double earliest_ms = (2 * kWatchdogTimeout_s - kLoopPeriod_s) * 1e3;
       const double latest_ms = (2 * kWatchdogTimeout_s + kLoopPeriod_s) * 1e3;
-      std::printf("board: watchdog reset %.1f ms simulated after the tick stopped (expected %.1f-%.1f ms: two %.0f ms "
-                  "time-outs, interrupt then reset, after the last kick; config %u ms); the bootloader (pc 0x%05X) "
-                  "found MCUSR=0x%02X and cleared it\n", ms, earliest_ms, latest_ms, kWatchdogTimeout_s * 1e3,
-                  (unsigned)config::kWatchdogTimeout_ms, boot->pc, boot->before);
+      std::printf(
+          "board: watchdog reset %.1f ms simulated after the tick stopped (expected %.1f-%.1f ms: two %.0f ms "
+          "time-outs, interrupt then reset, after the last kick; config %u ms); the bootloader (pc 0x%05X) "
+          "found MCUSR=0x%02X and cleared it\n",
+          ms, earliest_ms, latest_ms, kWatchdogTimeout_s * 1e3, (unsigned)config::kWatchdogTimeout_ms, boot->pc,
+          boot->before);
       if (ms < earliest_ms || ms > latest_ms)
         fail("the reset did not come two watchdog time-outs (interrupt, then reset) after the last kick");
     }

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # cmake -DSRC=<tree> -DWORK=<scratch> -DDRIVER=<board_flash_driver> -DAVRDUDE=<avrdude> -DLINK=<port>
 #       -DCHECK=flash|wrong_part|stuck_bit|wrong_baud -DRAM_BUDGET=<bytes> -DFLASH_BUDGET=<bytes>
 #       -P board_flash_test.cmake

@@ -1,11 +1,12 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // BoardMode on its own: bad set-ups are refused with a reason, and the port behaves as the Mega's
 // USB serial port does (auto-reset on open, the bootloader answers at its baud and only there).
 #include "board_mode.h"
 
 #include <avr_extint.h>
 #include <fcntl.h>
-#include <sim_avr.h>
 #include <gtest/gtest.h>
+#include <sim_avr.h>
 #include <sys/stat.h>
 #include <termios.h>
 #include <unistd.h>
@@ -141,11 +142,15 @@ TEST(BoardMode, BootloaderSignsOnAtItsBaudAfterTheAutoReset) {
   auto board = avrsim::BoardMode::start(avrsim::BoardModeOptions(), &error);
   ASSERT_NE(board, nullptr) << error;
   board->run([&] { return !board->mcusr_writes().empty(); }, 5);
-  ASSERT_EQ(board->mcusr_writes().size(), 1u);  // the bootloader, at power-on
+  ASSERT_EQ(board->mcusr_writes().size(), 1u);        // the bootloader, at power-on
   EXPECT_EQ(board->mcusr_writes()[0].before & 1, 1);  // PORF
   std::string reply = sign_on(*board, B115200, 1.0);
   // CMD_SIGN_ON, STATUS_CMD_OK, then the programmer's name.
-  EXPECT_NE(reply.find(std::string("\x01\x00\x08" "AVRISP_2", 11)), std::string::npos) << reply.size() << " bytes";
+  EXPECT_NE(reply.find(std::string("\x01\x00\x08"
+                                   "AVRISP_2",
+                                   11)),
+            std::string::npos)
+      << reply.size() << " bytes";
   EXPECT_EQ(board->stats().port_opens, 1u);
   EXPECT_EQ(board->stats().bytes_dropped_baud, 0u);
   EXPECT_EQ(board->stats().port_baud, 115200u);

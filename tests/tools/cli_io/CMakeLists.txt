@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 quad_gtest(cli_io_test SOURCES cli_io_test.cpp LIBS quad_cli_io)
 
 # Every quad-* tool on the bad inputs of issue 18, end to end.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // cli_io: the inputs' error messages, bounded excerpts, all-or-nothing outputs, exit codes.
 #include "cli_io.h"
 
@@ -18,9 +19,7 @@ std::string temp_dir() {
   return mkdtemp(tmpl);
 }
 
-void write(const std::string& path, const std::string& text) {
-  std::ofstream(path, std::ios::binary) << text;
-}
+void write(const std::string& path, const std::string& text) { std::ofstream(path, std::ios::binary) << text; }
 
 bool exists(const std::string& path) {
   struct stat st;
@@ -56,7 +55,9 @@ TEST(CliIoInput, SaysWhatIsWrongWithTheFile) {
   EXPECT_EQ(error_of([&] { cli_io::Input in(d, o); }), d + ": is a directory, not a log");
   write(d + "/empty.csv", "");
   EXPECT_EQ(error_of([&] { cli_io::Input in(d + "/empty.csv", o); }), d + "/empty.csv: the log is empty");
-  write(d + "/bin.csv", std::string("\x7f" "ELF\x02\x01\x01\0\0\0", 10));
+  write(d + "/bin.csv", std::string("\x7f"
+                                    "ELF\x02\x01\x01\0\0\0",
+                                    10));
   EXPECT_EQ(error_of([&] { cli_io::Input in(d + "/bin.csv", o); }),
             d + "/bin.csv: binary data (a NUL byte at offset 7), not a log");
   o.allow_binary = true;

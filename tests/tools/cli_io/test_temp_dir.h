@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // test_temp_dir.h - for the tests that run the quad-* tools as processes: a directory of this
 // test process's own (ctest runs the cases of one binary in parallel processes), removed when
 // the tests end.

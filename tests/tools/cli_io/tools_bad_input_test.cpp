@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Every quad-* tool on bad input (issue 18), run as a user runs it: a real process, its exit
 // status, stderr and the files it leaves. No hang (each run is bounded by timeout(1)), no
 // silent success, no partial output, short messages in the user's terms, exit codes as
@@ -50,8 +51,8 @@ Outcome run(const std::string& tool, const std::string& args, int timeout_s = 60
   const std::string id = std::to_string(getpid()) + "_" + std::to_string(n++);
   const std::string out = temp("out_" + id), err = temp("err_" + id);
   if (stdout_to.empty()) stdout_to = out;
-  const std::string cmd = env + "timeout " + std::to_string(timeout_s) + " '" + tool + "' " + args + " >" + stdout_to +
-                          " 2>" + err;
+  const std::string cmd =
+      env + "timeout " + std::to_string(timeout_s) + " '" + tool + "' " + args + " >" + stdout_to + " 2>" + err;
   const int rc = std::system(cmd.c_str());
   Outcome r;
   r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
@@ -119,7 +120,8 @@ TEST(Issue18SilentSuccess, ModelParamsDirectoryIsAnError) {
 }
 
 TEST(Issue18SilentSuccess, ModelJsonToAFullDiskIsAnError) {
-  expect_error(run(kModel, "trim --json /dev/full"), 1, "quad-model", "cannot write /dev/full: No space left on device");
+  expect_error(run(kModel, "trim --json /dev/full"), 1, "quad-model",
+               "cannot write /dev/full: No space left on device");
   // And standard output on a full disk.
   expect_error(run(kModel, "trim", 60, "/dev/full"), 1, "quad-model", "cannot write standard output");
   const std::string gga = "$GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,*47\r\n";
@@ -131,9 +133,9 @@ TEST(Issue18SilentSuccess, BenchJsonToAFullDiskIsAnError) {
   // Needs the AVR build (cmake --preset avr && cmake --build --preset avr).
   if (!exists(QUAD_BENCH_IMAGE)) GTEST_SKIP() << "no " << QUAD_BENCH_IMAGE << ": build the AVR preset first";
   // libsimavr leaks what avr_init_irq allocates, on every run (not ours): LeakSanitizer off.
-  expect_error(run(kBench, std::string(QUAD_BENCH_IMAGE) + " --json /dev/full", 300, "", "ASAN_OPTIONS=detect_leaks=0 "),
-               1, "quad-bench",
-               "cannot write /dev/full: No space left on device");
+  expect_error(
+      run(kBench, std::string(QUAD_BENCH_IMAGE) + " --json /dev/full", 300, "", "ASAN_OPTIONS=detect_leaks=0 "), 1,
+      "quad-bench", "cannot write /dev/full: No space left on device");
 }
 
 TEST(Issue18SilentSuccess, SysidValidateRefusesAModelWhoseResponseOverflows) {
@@ -166,8 +168,8 @@ TEST(Issue18PartialOutput, SysidFitLeavesNoJsonWhenThePlotFails) {
 TEST(Issue18PartialOutput, SysidValidateLeavesNoJsonWhenThePlotFails) {
   const std::string json = temp("validate.json");
   std::remove(json.c_str());
-  const Outcome r = run(kSysid, validate_with("{\"num\": [1], \"den\": [1, 2]}") + " --json " + json +
-                                    " --plot /nonexistent/dir/v.png");
+  const Outcome r = run(
+      kSysid, validate_with("{\"num\": [1], \"den\": [1, 2]}") + " --json " + json + " --plot /nonexistent/dir/v.png");
   expect_error(r, 1, "quad-sysid", "no directory /nonexistent/dir");
   EXPECT_FALSE(exists(json));
 }
@@ -221,15 +223,17 @@ TEST(Issue18Messages, AHugeLineOrABinaryFileIsQuotedShort) {
   expect_error(run(kModel, "params --params " + temp("huge.params")), 1, "quad-model",
                "is too large for a parameter file");
   // A binary file as a parameter file, the tool's own binary as a log.
-  write(temp("bin.params"), std::string("\x7f" "ELF\x02\x01\x01\0\0\0\0\0\0\0\0\0\x03\0>\0\x01\0\0\0\n\xff\xfe", 28));
+  write(temp("bin.params"), std::string("\x7f"
+                                        "ELF\x02\x01\x01\0\0\0\0\0\0\0\0\0\x03\0>\0\x01\0\0\0\n\xff\xfe",
+                                        28));
   expect_error(run(kModel, "params --params " + temp("bin.params")), 1, "quad-model",
                "bin.params: binary data (a NUL byte at offset 7), not a parameter file");
   expect_error(run(kSysid, "fit --csv " + kModel + " --input u --output y --num 1 --den 2"), 1, "quad-sysid",
                "binary data");
   // A header of 200 000 characters: the list of columns is not echoed whole.
   write(temp("wide.csv"), "t_s," + std::string(200000, 'c') + "\n0,1\n");
-  expect_error(run(kSysid, "fit --csv " + temp("wide.csv") + " --input u --output y --num 1 --den 2"), 1,
-               "quad-sysid", "no input column 'u'");
+  expect_error(run(kSysid, "fit --csv " + temp("wide.csv") + " --input u --output y --num 1 --den 2"), 1, "quad-sysid",
+               "no input column 'u'");
 }
 
 TEST(Issue18Messages, HugeValuesInALogAreNamedNotAnEmptyBand) {
@@ -241,8 +245,10 @@ TEST(Issue18Messages, HugeValuesInALogAreNamedNotAnEmptyBand) {
 
 TEST(Issue18Messages, ABandOutsideTheResponseSaysWhichOptionIsOff) {
   const std::string fit = "fit --csv " + log_path() + " --input u --output y --num 1 --den 2";
-  expect_error(run(kSysid, fit + " --wmin 1e308"), 1, "quad-sysid", "--wmin 1e+308 rad/s is above where the input has power");
-  expect_error(run(kSysid, fit + " --wmax 1e-9"), 1, "quad-sysid", "--wmax 1e-09 rad/s is below where the input has power");
+  expect_error(run(kSysid, fit + " --wmin 1e308"), 1, "quad-sysid",
+               "--wmin 1e+308 rad/s is above where the input has power");
+  expect_error(run(kSysid, fit + " --wmax 1e-9"), 1, "quad-sysid",
+               "--wmax 1e-09 rad/s is below where the input has power");
 }
 
 TEST(Issue18Messages, TheWindowIsSaidInWords) {
@@ -270,8 +276,7 @@ TEST(Issue18ExitCodes, OutOfRangeOptionsAreCommandLineErrors) {
   expect_error(run(kSysid, fit + " --fix b0"), 2, "quad-sysid", "expected NAME=VALUE");
   expect_error(run(kSysid, "fit --csv " + log_path() + " --input u --output y --num 3 --den 2"), 2, "quad-sysid",
                "not realizable");
-  expect_error(run(kSysid, validate_with("{\"num\": [1], \"den\": [1, 2]}") + " --trim -1"), 2, "quad-sysid",
-               "--trim");
+  expect_error(run(kSysid, validate_with("{\"num\": [1], \"den\": [1, 2]}") + " --trim -1"), 2, "quad-sysid", "--trim");
   expect_error(run(kSysid, validate_with("{\"num\": [1], \"den\": [1, 2]}") + " --hold foh"), 2, "quad-sysid",
                "expected zoh or sampled");
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The chip models seen from the bus, with plain hal::i2c transfers (no driver): register maps,
 // auto-increment rules, data formats, timing. Expectations from the datasheets.
 #include <gtest/gtest.h>
@@ -28,9 +29,7 @@ class ModelTest : public ::testing::Test {
     EXPECT_EQ(hal::i2c::read_registers(addr, reg, &v, 1), Status::kOk);
     return v;
   }
-  void write1(uint8_t addr, uint8_t reg, uint8_t v) {
-    EXPECT_EQ(hal::i2c::write_register(addr, reg, v), Status::kOk);
-  }
+  void write1(uint8_t addr, uint8_t reg, uint8_t v) { EXPECT_EQ(hal::i2c::write_register(addr, reg, v), Status::kOk); }
   devices::Gy80Board board;
 };
 
@@ -50,7 +49,7 @@ TEST_F(ModelTest, Adxl345SamplesOnlyInMeasureModeAtTheDataRate) {
   board.accel.set_specific_force_m_s2(0, 0, kG);
   time_us(100000);
   EXPECT_EQ(board.accel.samples(), 0u);  // standby
-  write1(0x53, 0x2C, 0x0B);               // 200 Hz
+  write1(0x53, 0x2C, 0x0B);              // 200 Hz
   write1(0x53, 0x2D, 0x08);
   time_us(100000 + 4999);
   EXPECT_EQ(board.accel.samples(), 0u);
@@ -74,7 +73,7 @@ TEST_F(ModelTest, Adxl345FormatsFullResolutionJustifyAndOffset) {
   EXPECT_EQ(board.accel.output(0), -512);
   EXPECT_EQ(board.accel.output(1), 2560);
   EXPECT_EQ(board.accel.output(2), 4095);  // 13 bits saturate at +4095 (20 g > 16 g)
-  write1(0x53, 0x31, 0x0F);  // left-justified: 13-bit value << 3
+  write1(0x53, 0x31, 0x0F);                // left-justified: 13-bit value << 3
   time_us(20000);
   EXPECT_EQ(board.accel.output(0), -512 * 8);
   write1(0x53, 0x31, 0x0B);
@@ -107,7 +106,7 @@ TEST_F(ModelTest, L3g4200dStatusFlagsFullScaleAndByteOrder) {
   board.gyro.set_rate_rad_s(0, -700 * kRadPerDeg, 0);
   time_us(2500);
   EXPECT_EQ(read1(0x69, 0x27) & 0x0F, 0x0F);  // XDA YDA ZDA ZYXDA
-  time_us(5000);                             // a second sample over unread data
+  time_us(5000);                              // a second sample over unread data
   EXPECT_EQ(read1(0x69, 0x27) & 0x80, 0x80);  // ZYXOR
   uint8_t y[2];
   ASSERT_EQ(hal::i2c::read_registers(0x69, 0xAA, y, 2), Status::kOk);
@@ -124,8 +123,8 @@ TEST_F(ModelTest, L3g4200dBlockDataUpdateHoldsAHalfReadAxis) {
   time_us(10000);
   EXPECT_EQ(read1(0x69, 0x28), 0x00);  // low byte read; the axis is now held
   board.gyro.set_rate_rad_s(8.75e-3 * 0x0201 * kRadPerDeg, 0, 0);
-  time_us(20000);                       // a new sample arrives
-  EXPECT_EQ(read1(0x69, 0x29), 0x01);  // the high byte of the *old* sample
+  time_us(20000);                           // a new sample arrives
+  EXPECT_EQ(read1(0x69, 0x29), 0x01);       // the high byte of the *old* sample
   EXPECT_EQ(board.gyro.output(0), 0x0201);  // and now the new one is in place
 }
 
@@ -151,14 +150,14 @@ TEST_F(ModelTest, Hmc5883lIdentificationAndDefaults) {
 
 TEST_F(ModelTest, Hmc5883lDataOrderOverflowAndPointerWrap) {
   board.mag.set_field_gauss(0.5, -0.3, 3.0);  // z = 3270 counts: beyond 2047
-  write1(0x1E, 2, 0x00);                        // continuous at 15 Hz
-  time_us(2 * 66667 + 10);                      // first set after 2 / f_DO
+  write1(0x1E, 2, 0x00);                      // continuous at 15 Hz
+  time_us(2 * 66667 + 10);                    // first set after 2 / f_DO
   EXPECT_EQ(board.mag.measurements(), 1u);
   uint8_t d[12];
   ASSERT_EQ(hal::i2c::read_registers(0x1E, 3, d, 12), Status::kOk);
-  EXPECT_EQ((int16_t)((d[0] << 8) | d[1]), 545);    // X = 0.5 x 1090
-  EXPECT_EQ((int16_t)((d[2] << 8) | d[3]), -4096);  // Z overflowed
-  EXPECT_EQ((int16_t)((d[4] << 8) | d[5]), -327);   // Y = -0.3 x 1090
+  EXPECT_EQ((int16_t)((d[0] << 8) | d[1]), 545);               // X = 0.5 x 1090
+  EXPECT_EQ((int16_t)((d[2] << 8) | d[3]), -4096);             // Z overflowed
+  EXPECT_EQ((int16_t)((d[4] << 8) | d[5]), -327);              // Y = -0.3 x 1090
   for (int i = 0; i < 6; ++i) EXPECT_EQ(d[6 + i], d[i]) << i;  // after 8 the pointer is 3 again
 }
 
@@ -190,8 +189,8 @@ TEST_F(ModelTest, Hmc5883lSingleModeMeasuresOnceThenIdles) {
   uint32_t before = board.mag.measurements();
   time_us(6000);
   EXPECT_EQ(board.mag.measurements(), before + 1);
-  EXPECT_EQ(board.mag.output(0), 1264);  // 1.16 Ga x 1090
-  EXPECT_EQ(board.mag.output(2), 1177);  // 1.08 Ga x 1090
+  EXPECT_EQ(board.mag.output(0), 1264);    // 1.16 Ga x 1090
+  EXPECT_EQ(board.mag.output(2), 1177);    // 1.08 Ga x 1090
   EXPECT_EQ(read1(0x1E, 2) & 0x03, 0x03);  // idle again
   time_us(500000);
   EXPECT_EQ(board.mag.measurements(), before + 1);
@@ -203,10 +202,10 @@ TEST_F(ModelTest, Bmp085CalibrationAndId) {
   EXPECT_EQ(read1(0x77, 0xD0), 0x55);
   uint8_t c[22];
   ASSERT_EQ(hal::i2c::read_registers(0x77, 0xAA, c, 22), Status::kOk);
-  EXPECT_EQ((int16_t)((c[0] << 8) | c[1]), 408);       // AC1
-  EXPECT_EQ((uint16_t)((c[6] << 8) | c[7]), 32741);    // AC4
-  EXPECT_EQ((int16_t)((c[18] << 8) | c[19]), -8711);   // MC
-  EXPECT_EQ((int16_t)((c[20] << 8) | c[21]), 2868);    // MD
+  EXPECT_EQ((int16_t)((c[0] << 8) | c[1]), 408);      // AC1
+  EXPECT_EQ((uint16_t)((c[6] << 8) | c[7]), 32741);   // AC4
+  EXPECT_EQ((int16_t)((c[18] << 8) | c[19]), -8711);  // MC
+  EXPECT_EQ((int16_t)((c[20] << 8) | c[21]), 2868);   // MD
 }
 
 TEST_F(ModelTest, Bmp085ResultsAppearAfterTheConversionTime) {
@@ -263,7 +262,7 @@ TEST_F(ModelTest, BoardMapsBodyFrameInputsThroughTheOrientation) {
   write1(0x53, 0x31, 0x0B);
   write1(0x53, 0x2D, 0x08);
   time_us(10000);
-  EXPECT_EQ(board.accel.output(2), 256);  // chip z is up: +1 g
+  EXPECT_EQ(board.accel.output(2), 256);      // chip z is up: +1 g
   board.set_rates_rad_s({0.0f, 1.0f, 0.0f});  // pitch up: about body y = chip -y
   write1(0x69, 0x20, 0x0F);
   time_us(20000);

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # The CI checks of tools/format, tools/tidy and tools/license-headers can fail: each runs on a
 # scratch file with a known fault (expects exit 1 naming the fault) and on a clean one (expects 0).
 foreach(_kind format tidy license)

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 quad_gtest(model_params_test SOURCES params_test.cpp LIBS quad_model)
 quad_gtest(model_test SOURCES model_test.cpp LIBS quad_model)
 quad_gtest(model_analysis_test SOURCES analysis_test.cpp LIBS quad_model)

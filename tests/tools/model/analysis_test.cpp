@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -36,7 +37,7 @@ TEST(Trim, ClosedFormHover) {
 
 TEST(Trim, RefusesACraftThatCannotHoverInsideTheEscRange) {
   Params p;
-  p.max_thrust_per_motor_n = 5;  // validate() allows it (4 * 5 > 17.66), but hover needs 4.41 N
+  p.max_thrust_per_motor_n = 5;   // validate() allows it (4 * 5 > 17.66), but hover needs 4.41 N
   p.motor_start_pulse_us = 1950;  // and the motor only starts at 95 % throttle
   model::Trim t;
   std::string err;
@@ -109,8 +110,8 @@ TEST(Paper, FrameChangeGivesThePrintedGravitySigns) {
   const MatrixXd pa = model::paper_printed_a();
   EXPECT_NEAR(a(model::kU, model::kPitch), pa(model::kU, model::kPitch), 1e-9);  // +9.81
   EXPECT_NEAR(a(model::kV, model::kRoll), pa(model::kV, model::kRoll), 1e-9);    // -9.81
-  for (int i = 0; i < 6; ++i) EXPECT_EQ(a(6 + i, i), 1.0);                         // kinematics
-  EXPECT_GT(b(model::kW, 0), 0);  // +U1/m on w' in the z-up frame
+  for (int i = 0; i < 6; ++i) EXPECT_EQ(a(6 + i, i), 1.0);                       // kinematics
+  EXPECT_GT(b(model::kW, 0), 0);                                                 // +U1/m on w' in the z-up frame
   EXPECT_GT(b(model::kQ, 2), 0);
   EXPECT_GT(b(model::kR, 3), 0);
 }
@@ -125,7 +126,8 @@ TEST(Paper, DifferencesAreExactlyTheCataloguedOnes) {
   // 1/1.4, 1/0.081 (twice) and 1/0.142.
   std::vector<std::string> where;
   for (const auto& d : diffs) where.push_back(d.matrix + "(" + d.row_label + "," + d.col_label + ")");
-  const std::vector<std::string> expected = {"A(w,phi)", "A(p,q)", "A(q,p)", "B(w,U1)", "B(p,U2)", "B(q,U3)", "B(r,U4)"};
+  const std::vector<std::string> expected = {"A(w,phi)", "A(p,q)",  "A(q,p)", "B(w,U1)",
+                                             "B(p,U2)",  "B(q,U3)", "B(r,U4)"};
   EXPECT_EQ(where, expected);
   for (const auto& d : diffs) EXPECT_FALSE(d.reason.empty());
   EXPECT_NEAR(diffs[3].ours, 1 / 1.8, 1e-9);

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # Runs quad-model with ARGS (a |-separated list) and checks its exit code (RC), that stderr is exactly one
 # line containing ERR (when given), and that stdout contains OUT (when given).
 string(REPLACE "|" ";" ARGS "${ARGS}")

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -14,7 +15,8 @@ using model::Params;
 
 std::vector<std::complex<double>> sorted(const Eigen::VectorXcd& v) {
   std::vector<std::complex<double>> s(v.data(), v.data() + v.size());
-  std::sort(s.begin(), s.end(), [](auto a, auto b) { return a.real() != b.real() ? a.real() < b.real() : a.imag() < b.imag(); });
+  std::sort(s.begin(), s.end(),
+            [](auto a, auto b) { return a.real() != b.real() ? a.real() < b.real() : a.imag() < b.imag(); });
   return s;
 }
 
@@ -69,7 +71,8 @@ struct TestLaw {
 model::LawFactory test_law_factory() {
   return [] {
     auto law = std::make_shared<TestLaw>();
-    return model::LawStep([law](const quad::AttitudeState& s, const quad::Setpoints& sp, float dt) { return (*law)(s, sp, dt); });
+    return model::LawStep(
+        [law](const quad::AttitudeState& s, const quad::Setpoints& sp, float dt) { return (*law)(s, sp, dt); });
   };
 }
 
@@ -114,7 +117,8 @@ TEST(CloseLoop, StaticGainOnADoubleIntegratorMatchesTheCharacteristicPolynomial)
   const double p1 = -(2 - k1 * b * T * T / 2 - k2 * b * T), p0 = 1 + k1 * b * T * T / 2 - k2 * b * T;
   const std::complex<double> disc = std::sqrt(std::complex<double>(p1 * p1 - 4 * p0));
   auto want = std::vector<std::complex<double>>{(-p1 - disc) / 2.0, (-p1 + disc) / 2.0};
-  std::sort(want.begin(), want.end(), [](auto x, auto y) { return x.real() != y.real() ? x.real() < y.real() : x.imag() < y.imag(); });
+  std::sort(want.begin(), want.end(),
+            [](auto x, auto y) { return x.real() != y.real() ? x.real() < y.real() : x.imag() < y.imag(); });
   for (int i = 0; i < 2; ++i) EXPECT_LT(std::abs(ev[i] - want[i]), 1e-10);
   // One sample of delay adds the law's output as a state: three poles, with the polynomial
   // z^3 - 2 z^2 + z + (k1 b T^2/2 + k2 b T) z + (k1 b T^2/2 - k2 b T) = 0.
@@ -149,7 +153,6 @@ model::Pulses test_mix_pulses(const quad::VirtualCommands& u) {
   }
   return out;
 }
-
 
 TEST(MixerInputs, FitDifferencesThroughWholeMicrosecondPulses) {
   const Params p;
@@ -192,10 +195,10 @@ TEST(Fly, ATestLawDampsARollImpulseOnTheModel) {
   std::vector<double> roll;
   for (const auto& x : tr.x) roll.push_back(x[model::kRoll]);
   const model::ResponseFigures f = model::response_figures(tr.t_s, roll, 0.5, 0.0, 0.05);
-  EXPECT_GT(f.peak, 0.005);         // the impulse moved it
+  EXPECT_GT(f.peak, 0.005);                          // the impulse moved it
   EXPECT_LT(std::fabs(roll.back()), 0.05 * f.peak);  // and the law brought it back
   EXPECT_TRUE(f.settled);
-  EXPECT_GT(roll[55], 0);           // positive U2 rolls right side down
+  EXPECT_GT(roll[55], 0);                               // positive U2 rolls right side down
   EXPECT_EQ(tr.pulses[50][2] - tr.pulses[50][1], 100);  // +-50 us on the pairs at t0
 }
 

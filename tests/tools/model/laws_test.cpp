@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // libs/control's laws and libs/mixer on the model, through tools/model's bindings.
 #include <gtest/gtest.h>
 
@@ -98,7 +99,8 @@ void expect_linear_predicts_nonlinear(const model::LawFactory& make_law, const c
 }
 
 TEST(Laws, LinearClosedLoopPredictsTheNonlinearFlightOfEveryRegisteredLaw) {
-  for (const std::string& name : cli::registered_laws()) expect_linear_predicts_nonlinear(cli::registered_law_factory(name), name.c_str());
+  for (const std::string& name : cli::registered_laws())
+    expect_linear_predicts_nonlinear(cli::registered_law_factory(name), name.c_str());
 }
 
 TEST(Laws, TheRegistryIsTheGeneratedListAndKnowsNothingElse) {

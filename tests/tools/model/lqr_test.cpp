@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -19,7 +20,6 @@ model::Pulses test_mix_pulses(const quad::VirtualCommands& u) {
   }
   return out;
 }
-
 
 struct Design {
   model::Linear lin;
@@ -110,7 +110,7 @@ TEST(AttitudeLqr, HeaderRoundTripsTheGains) {
   EXPECT_NE(h.find("constexpr float kDesignSampleTime_s = 0.01f;"), std::string::npos);
   EXPECT_NE(h.find("const char kSource[] PROGMEM = \"lqr \\\"test\\\"\";"), std::string::npos);
   EXPECT_NE(h.find("// line two\n"), std::string::npos);
-  EXPECT_EQ(h.rfind("// SPDX-License-Identifier: BSD-3-Clause\n", 0), 0u);  // tools/license-headers
+  EXPECT_EQ(h.rfind("// SPDX-License-Identifier: BSD-3-Clause\n", 0), 0u);    // tools/license-headers
   EXPECT_NE(h.find("// clang-format off\n#pragma once"), std::string::npos);  // tools/format
   EXPECT_EQ(h.find("-0f"), std::string::npos);
   EXPECT_EQ(h.find("e-18"), std::string::npos);

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -48,7 +49,8 @@ TEST(EscMap, TheModelAppliesTheSameMap) {
   Params p = airborne_params();
   p.motor_lag = false;
   Quadcopter q(p);
-  const double pulses[] = {-5, 0, 999, 1000, 1039.9, 1040, 1200.5, 1588.45, 1999.9, 2000, 2001, 3e3, 1e12, NAN, INFINITY, -INFINITY};
+  const double pulses[] = {-5,     0,    999,  1000, 1039.9, 1040, 1200.5,   1588.45,
+                           1999.9, 2000, 2001, 3e3,  1e12,   NAN,  INFINITY, -INFINITY};
   for (double u : pulses) {
     q.reset(hover_state(10), all(0));
     q.set_pulses_us(model::Pulses{u, u, u, u});
@@ -171,8 +173,10 @@ TEST(Jacobian, NumericalMatchesAnalyticAtHover) {
     B(model::kR, i) = yaw_sign[i] * 2 * d * o / p.izz_kg_m2;
   }
   for (int i = 0; i < 12; ++i) {
-    for (int j = 0; j < 12; ++j) EXPECT_NEAR(lin.A(i, j), A(i, j), 1e-7 * std::max(1.0, std::fabs(A(i, j)))) << i << "," << j;
-    for (int j = 0; j < 4; ++j) EXPECT_NEAR(lin.B(i, j), B(i, j), 1e-7 * std::max(1.0, std::fabs(B(i, j)))) << i << "," << j;
+    for (int j = 0; j < 12; ++j)
+      EXPECT_NEAR(lin.A(i, j), A(i, j), 1e-7 * std::max(1.0, std::fabs(A(i, j)))) << i << "," << j;
+    for (int j = 0; j < 4; ++j)
+      EXPECT_NEAR(lin.B(i, j), B(i, j), 1e-7 * std::max(1.0, std::fabs(B(i, j)))) << i << "," << j;
   }
 }
 
@@ -260,7 +264,8 @@ TEST(Integrator, HoverTrimHoldsForSixtySeconds) {
     q.step(0.001);
     const Vec12 x = q.state();
     worst_pos = std::max({worst_pos, std::fabs(x[model::kX]), std::fabs(x[model::kY]), std::fabs(x[model::kZ] + 10)});
-    worst_angle = std::max({worst_angle, std::fabs(x[model::kRoll]), std::fabs(x[model::kPitch]), std::fabs(x[model::kYaw])});
+    worst_angle =
+        std::max({worst_angle, std::fabs(x[model::kRoll]), std::fabs(x[model::kPitch]), std::fabs(x[model::kYaw])});
   }
   EXPECT_NEAR(q.time_s(), 60.0, 1e-9);
   EXPECT_FALSE(q.on_ground());

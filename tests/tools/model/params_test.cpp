@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -50,9 +51,9 @@ TEST(Params, PaperLiteralFileHoldsThePrintedTable) {
 
 TEST(Params, UnitsOfTheDefaultSet) {
   const model::Params p;
-  EXPECT_NEAR(p.arm_length_m, 8.25 * kInch_m, 1e-9);              // 8.25 in
-  EXPECT_NEAR(p.moment_arm_m(), 8.25 * kInch_m, 1e-9);            // l is the projected arm
-  EXPECT_NEAR(p.max_thrust_per_motor_n, 1.3 * kKgf_n, 1e-3);      // 1.3 kgf
+  EXPECT_NEAR(p.arm_length_m, 8.25 * kInch_m, 1e-9);          // 8.25 in
+  EXPECT_NEAR(p.moment_arm_m(), 8.25 * kInch_m, 1e-9);        // l is the projected arm
+  EXPECT_NEAR(p.max_thrust_per_motor_n, 1.3 * kKgf_n, 1e-3);  // 1.3 kgf
   // Thrust to weight from the thrust stand: 4 * 1.3 kgf / 1.8 kg = 2.89 (the paper: "2.8").
   EXPECT_NEAR(4 * p.max_thrust_per_motor_n / (p.mass_kg * p.gravity_m_s2), 2.89, 0.01);
   // b from C_T = 0.11 for a 12 in prop at sea level: C_T rho D^4 / (2 pi)^2.
@@ -77,8 +78,9 @@ TEST(Params, UnitsOfTheDefaultSet) {
 TEST(Params, OverridesOnlyTheKeysGiven) {
   model::Params p;
   std::string err;
-  ASSERT_TRUE(model::parse_params("mass_kg = 2.0   # heavier\n\n  # comment\nmotor_lag = off\n", "t",
-                                  model::Params(), &p, &err)) << err;
+  ASSERT_TRUE(model::parse_params("mass_kg = 2.0   # heavier\n\n  # comment\nmotor_lag = off\n", "t", model::Params(),
+                                  &p, &err))
+      << err;
   EXPECT_DOUBLE_EQ(p.mass_kg, 2.0);
   EXPECT_FALSE(p.motor_lag);
   EXPECT_DOUBLE_EQ(p.ixx_kg_m2, model::Params().ixx_kg_m2);

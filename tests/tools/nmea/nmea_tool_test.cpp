@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // quad-nmea as a user runs it: a real process, its stdout, stderr and exit status.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -91,8 +92,8 @@ TEST(QuadNmea, UnreadableInputGivesOneLineAndNonZero) {
 
 // Every capture through the tool: clean counters, and the printed positions are gpsd's.
 TEST(QuadNmea, CapturesMatchGpsdThroughTheTool) {
-  for (const char* name : {"gpslim236.log", "bu353s4.log", "GPSmap-76S.log", "bu353-glonass.log",
-                           "tn204.log", "haicom-305N.log", "nmea-fuzzy-cases.log"}) {
+  for (const char* name : {"gpslim236.log", "bu353s4.log", "GPSmap-76S.log", "bu353-glonass.log", "tn204.log",
+                           "haicom-305N.log", "nmea-fuzzy-cases.log"}) {
     ToolRun r = run("--strict '" + data(name) + "'");
     ASSERT_EQ(r.status, 0) << name << ": " << r.err;
     std::vector<nlohmann::json> out = json_lines(r.out);
@@ -151,7 +152,7 @@ TEST(QuadNmea, ReadsStandardInputAndPrintsVtgGsaWithAll) {
     if (j.contains("type") && j["type"] == "VTG") ++vtg;
     if (j.contains("type") && j["type"] == "GSA") ++gsa;
   }
-  EXPECT_EQ(vtg, 20);   // as many as the log has (grep -c GPVTG)
+  EXPECT_EQ(vtg, 20);  // as many as the log has (grep -c GPVTG)
   EXPECT_EQ(gsa, 4);
   ToolRun quiet = run("--counters-only '" + data("gpslim236.log") + "'");
   EXPECT_EQ(lines_of(quiet.out), 1);
@@ -162,15 +163,15 @@ TEST(QuadNmea, CorruptStreamIsCountedAndStrictFailsIt) {
   const std::string path = ::testing::TempDir() + "quad_nmea_corrupt_" + std::to_string(getpid()) + ".log";
   {
     std::ofstream f(path, std::ios::binary);
-    f << "$GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,*46\r\n";   // bad checksum
-    f << "$GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,*47\r\n";   // good
-    f << "$GPRMC,1235";                                                              // torn
+    f << "$GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,*46\r\n";  // bad checksum
+    f << "$GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,*47\r\n";  // good
+    f << "$GPRMC,1235";                                                            // torn
     f << std::string("\x00\xff\x80 random bytes \x01\x02", 20);
   }
   ToolRun lax = run("'" + path + "'");
   EXPECT_EQ(lax.status, 0);
   std::vector<nlohmann::json> out = json_lines(lax.out);
-  ASSERT_EQ(out.size(), 2u);   // one GGA, then the counters
+  ASSERT_EQ(out.size(), 2u);  // one GGA, then the counters
   EXPECT_NEAR(out[0]["lat"].get<double>(), 48.0 + 7.038 / 60.0, 1e-7);
   EXPECT_EQ(out[1]["counters"]["failed_checksum"], 1);
   EXPECT_EQ(out[1]["counters"]["passed_checksum"], 1);
@@ -188,19 +189,19 @@ TEST(QuadNmea, CountsEveryRejectionByReason) {
   const std::string path = ::testing::TempDir() + "quad_nmea_reasons_" + std::to_string(getpid()) + ".log";
   {
     std::ofstream f(path, std::ios::binary);
-    f << "$GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,*47\r\n";    // parsed
-    f << "$GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,*46\r\n";    // checksum
-    f << "$GPGGA,123519,48O7.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,*38\r\n";    // syntax: letter O
+    f << "$GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,*47\r\n";  // parsed
+    f << "$GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,*46\r\n";  // checksum
+    f << "$GPGGA,123519,48O7.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,*38\r\n";  // syntax: letter O
     f << "$GPGGA,123519,4807.038,N," << std::string(120, '0') << "\r\n";           // overlong
-    f << "$GPRMC,1235";                                                                // torn by the next '$'
-    f << "$PGRMZ,162,f,3*1E\r\n";                                                   // other talker
+    f << "$GPRMC,1235";                                                            // torn by the next '$'
+    f << "$PGRMZ,162,f,3*1E\r\n";                                                  // other talker
     f << "$GPGSV,3,3,11,04,14,040,,24,02,020,,20,00,342,*4D\r\n";                  // type not parsed
-    f << "$GPGLL,4916.45,N,12311.12,W,225444,A,A*5C\r\n";                           // parsed (gpsd's example)
+    f << "$GPGLL,4916.45,N,12311.12,W,225444,A,A*5C\r\n";                          // parsed (gpsd's example)
   }
   ToolRun r = run("'" + path + "'");
   ASSERT_EQ(r.status, 0) << r.err;
   std::vector<nlohmann::json> out = json_lines(r.out);
-  ASSERT_EQ(out.size(), 3u);   // GGA, GLL, counters
+  ASSERT_EQ(out.size(), 3u);  // GGA, GLL, counters
   EXPECT_EQ(out[1]["type"], "GLL");
   EXPECT_EQ(out[1]["fix"], true);
   const nlohmann::json rejected = out[2]["counters"]["rejected"];

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,9 +11,7 @@
 
 namespace {
 
-std::string temp_png(const char* name) {
-  return std::string(::testing::TempDir()) + name;
-}
+std::string temp_png(const char* name) { return std::string(::testing::TempDir()) + name; }
 
 TEST(Plot, RendersAStackOfPanelsToPng) {
   plot::Figure f;

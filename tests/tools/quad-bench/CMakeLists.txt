@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # quad-bench on bad input: missing file, a text file, a host (non-AVR) ELF, an unknown flag.
 set(_cases
   "missing_file|/nonexistent/image.elf"

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # quad-sitl: host parts (scenario parser, NMEA generator, the TWI and SPI units' timing on a bare
 # simulated chip), then the scenarios flown by the real image.
 quad_gtest(sitl_test SOURCES sitl_test.cpp LIBS quad_sitl gps)

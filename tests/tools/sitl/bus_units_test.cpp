@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The harness's TWI and SPI units on a bare simulated ATmega2560 (flash full of NOPs, so every
 // instruction is one cycle): a transfer driven through the registers as the firmware's driver
 // does it takes exactly the time computed from TWBR/TWPS and SPR/SPI2X.

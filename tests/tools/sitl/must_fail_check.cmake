@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # cmake -DTOOL=quad-sitl -DELF=quadfc.elf -DSCENARIO=s.txt -P must_fail_check.cmake
 # The scenario's assertions are false on purpose: quad-sitl must run it to the end and report
 # them (exit 1, "assertion(s) failed"), not crash or refuse it.

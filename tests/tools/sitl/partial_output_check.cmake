@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # quad-sitl writes its summary and plot all-or-nothing (tools/cli_io): a plot that cannot be
 # written fails the run (exit 1, the reason on stderr) and leaves no summary behind.
 # Inputs: TOOL ELF SCENARIO WORK

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # cmake -DTOOL=quad-sitl -DELF=quadfc.elf -DSCENARIO=s.txt -DWORK=dir -P repeat_check.cmake
 # The same scenario and seed twice must give byte-identical summaries and console text; another
 # seed must change something (the sensor noise and the GPS error are seeded).

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # The whole loop a user runs after a real flight, on the simulated board: a blank FAT card image
 # (mkfs.vfat), the exact image flown by quad-sitl with the SD card model on SPI, the log taken off
 # the card (quad-log extract, the tool's own FAT reader), fsck.vfat -n clean, and quad-log info

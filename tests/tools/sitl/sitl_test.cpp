@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // quad-sitl's host parts: the scenario parser and the EM-406a sentence generator (checked with
 // the firmware's own NMEA parser, libs/gps).
 #include <gtest/gtest.h>
@@ -14,11 +15,12 @@ namespace {
 TEST(Scenario, ParsesSettingsEventsAndAssertions) {
   sitl::Scenario s;
   std::string err;
-  ASSERT_TRUE(sitl::parse_scenario("seed 9\nduration 12\norigin 10 20 30\nbattery 12.2\n"
-                                   "0 kill kill   # comment\n5 roll 1600\n4 throttle center\n"
-                                   "at 6 expect |roll| < 5\nby 8 expect state == armed\n"
-                                   "from 6 to 9 expect altitude >= 0.5\nend expect console contains \"reset=power-on\"\n",
-                                   "t", &s, &err))
+  ASSERT_TRUE(
+      sitl::parse_scenario("seed 9\nduration 12\norigin 10 20 30\nbattery 12.2\n"
+                           "0 kill kill   # comment\n5 roll 1600\n4 throttle center\n"
+                           "at 6 expect |roll| < 5\nby 8 expect state == armed\n"
+                           "from 6 to 9 expect altitude >= 0.5\nend expect console contains \"reset=power-on\"\n",
+                           "t", &s, &err))
       << err;
   EXPECT_EQ(s.seed, 9u);
   EXPECT_EQ(s.duration_s, 12);
@@ -45,9 +47,10 @@ TEST(Scenario, ParsesSettingsEventsAndAssertions) {
 TEST(Scenario, PhasesAndWaypoints) {
   sitl::Scenario s;
   std::string err;
-  ASSERT_TRUE(sitl::parse_scenario("duration 60\nwaypoint 20 -5 3\nwaypoint 0 0 2.5\n2 phase chirp roll\n"
-                                   "end expect waypoints_reached == 2\nat 3 expect distance < 5\n",
-                                   "t", &s, &err))
+  ASSERT_TRUE(
+      sitl::parse_scenario("duration 60\nwaypoint 20 -5 3\nwaypoint 0 0 2.5\n2 phase chirp roll\n"
+                           "end expect waypoints_reached == 2\nat 3 expect distance < 5\n",
+                           "t", &s, &err))
       << err;
   ASSERT_EQ(s.waypoints.size(), 2u);
   EXPECT_EQ(s.waypoints[0].north_m, 20);
@@ -70,11 +73,28 @@ TEST(Scenario, TheBoardsEepromAndMounting) {
 }
 
 TEST(Scenario, RejectsBadInputWithTheLine) {
-  const char* bad[] = {"1 roll\n", "1 fly 3\n", "x roll 1500\n", "at 2 expect rol < 3\n", "at 2 expect roll ~ 3\n",
-                       "at 2 expect state < armed\n", "1 wire 8 cut\n", "1 althold maybe\n", "1 sensor lidar absent\n", "duration -1\n",
-                       "at 99 expect roll < 1\n", "from 5 to 4 expect roll < 1\n", "1 glitch 2 0\n", "at 1 roll < 3\n",
-                       "1 phase\n", "waypoint 20 0\n", "waypoint 20 0 0\n", "waypoint x 0 3\n",
-                       "at 2 expect waypoints < x\n", "eeprom wiped\n", "board-tilt 3\n", "board-tilt 0 45\n"};
+  const char* bad[] = {"1 roll\n",
+                       "1 fly 3\n",
+                       "x roll 1500\n",
+                       "at 2 expect rol < 3\n",
+                       "at 2 expect roll ~ 3\n",
+                       "at 2 expect state < armed\n",
+                       "1 wire 8 cut\n",
+                       "1 althold maybe\n",
+                       "1 sensor lidar absent\n",
+                       "duration -1\n",
+                       "at 99 expect roll < 1\n",
+                       "from 5 to 4 expect roll < 1\n",
+                       "1 glitch 2 0\n",
+                       "at 1 roll < 3\n",
+                       "1 phase\n",
+                       "waypoint 20 0\n",
+                       "waypoint 20 0 0\n",
+                       "waypoint x 0 3\n",
+                       "at 2 expect waypoints < x\n",
+                       "eeprom wiped\n",
+                       "board-tilt 3\n",
+                       "board-tilt 0 45\n"};
   for (const char* text : bad) {
     sitl::Scenario s;
     std::string err;
@@ -99,7 +119,7 @@ TEST(NmeaOut, Em406aSecondParsesBackToThePosition) {
   for (char c : text) sentences += p.encode((uint8_t)c, 1000) ? 1 : 0;
   EXPECT_EQ(sentences, 3);  // GGA, GSA, RMC pass both checks (GSV is counted, not committed)
   ASSERT_TRUE(p.has_fix());
-  EXPECT_NEAR(p.location().lat_e7, 473977419, 20);   // ddmm.mmmm: 1.85e-7 deg resolution
+  EXPECT_NEAR(p.location().lat_e7, 473977419, 20);  // ddmm.mmmm: 1.85e-7 deg resolution
   EXPECT_NEAR(p.location().lon_e7, -85455938, 20);
   EXPECT_NEAR(p.altitude_m(), 488.4, 0.01);
   EXPECT_NEAR(p.speed_m_s(), 2.0, 0.01);

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 quad_gtest(sysid_test SOURCES sysid_test.cpp LIBS quad_sysid chirp)
 
 # The CLI end to end: runs the quad-sysid binary on CSV files the test writes.

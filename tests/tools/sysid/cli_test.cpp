@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // quad-sysid end to end: synthetic flight logs written as CSV files, the binary run on them,
 // its JSON read back. The paper's three models must come back within 5 % (coefficients) and
 // 5 ms (delay); bad input must give one line on stderr and a non-zero exit, never a crash.
@@ -117,8 +118,9 @@ TEST(Cli, RecoversThePaperModelsAndValidatesThemOnDoublets) {
     const std::string bode = temp(std::string(c.name) + "_bode.png");
     std::remove(bode.c_str());
     const std::string window = "--t0 5 --t1 " + std::to_string(full.t.back() + 1);
-    const Outcome r = run("fit --csv " + csv + " --input " + sp + " --output " + c.name + " --time t_s " + window +
-                      " --num 1 --den 2 --delay " + c.fix + " " + c.band + " --json " + fit_json + " --plot " + bode);
+    const Outcome r =
+        run("fit --csv " + csv + " --input " + sp + " --output " + c.name + " --time t_s " + window +
+            " --num 1 --den 2 --delay " + c.fix + " " + c.band + " --json " + fit_json + " --plot " + bode);
     ASSERT_EQ(r.status, 0) << r.err;
     EXPECT_TRUE(r.err.empty()) << r.err;
     EXPECT_NE(r.out.find("cost J = "), std::string::npos) << r.out;
@@ -154,7 +156,7 @@ TEST(Cli, RecoversThePaperModelsAndValidatesThemOnDoublets) {
     const std::string vjson = temp(std::string(c.name) + "_validate.json");
     const std::string vpng = temp(std::string(c.name) + "_validate.png");
     const Outcome v = run("validate --model " + fit_json + " --csv " + dcsv + " --input " + sp + " --output " + c.name +
-                      " --json " + vjson + " --plot " + vpng);
+                          " --json " + vjson + " --plot " + vpng);
     ASSERT_EQ(v.status, 0) << v.err;
     EXPECT_NE(v.out.find("Theil U"), std::string::npos) << v.out;
     const nlohmann::json m = read_json(vjson);
@@ -174,7 +176,7 @@ TEST(Cli, NoiseOnlyInputIsRefusedWithTheResponseStillWritten) {
   const std::string csv = temp("noise.csv"), json = temp("noise.json"), png = temp("noise.png");
   synth::write_csv(csv, log);
   const Outcome r = run("fit --csv " + csv + " --input u --output y --num 1 --den 2 --delay --fix b0=0 --json " + json +
-                    " --plot " + png);
+                        " --plot " + png);
   EXPECT_FALSE(r.crashed);
   EXPECT_EQ(r.status, 3);
   EXPECT_EQ(lines(r.err), 1) << r.err;
@@ -195,8 +197,10 @@ TEST(Cli, JitteredLogIsResampledAndSaysSo) {
   for (size_t k = 1; k + 1 < log.t.size(); k += 2) log.t[k] += late(rng);  // late log stamps
   const std::string csv = temp("jitter.csv"), json = temp("jitter.json");
   synth::write_csv(csv, log);
-  const Outcome r = run("fit --csv " + csv + " --input u --output y --num 1 --den 2 --delay --fix b0=0 --wmin 0.7 --wmax 25 "
-                    "--json " + json);
+  const Outcome r = run("fit --csv " + csv +
+                        " --input u --output y --num 1 --den 2 --delay --fix b0=0 --wmin 0.7 --wmax 25 "
+                        "--json " +
+                        json);
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.out.find("resampled"), std::string::npos) << r.out;
   const nlohmann::json j = read_json(json);

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // How long a 5 minute, 100 Hz log with three inputs takes through quad-sysid mimo and ss: three
 // 94 s sweeps (3 s trim either side), one per axis, of the coupled craft of mimo_synth.h, five
 // outputs. Prints the library stages (median of 3) and whole CLI runs; fails only if a run does.
@@ -59,8 +60,8 @@ int main() {
                 log.t.size(), log.t.size() * mimo_synth::kDt);
     std::printf("  read CSV + records          %8.1f ms\n", median(t_read));
     std::printf("  response matrix (MISOSA)    %8.1f ms\n", median(t_fr));
-    std::printf("  state-space fit + CR bounds %8.1f ms (%d LM iterations, J_ave %.2f)\n", median(t_fit), fit.iterations,
-                fit.cost_ave);
+    std::printf("  state-space fit + CR bounds %8.1f ms (%d LM iterations, J_ave %.2f)\n", median(t_fit),
+                fit.iterations, fit.cost_ave);
     std::string t0s, t1s;
     for (const auto& r : log.records) {
       t0s += (t0s.empty() ? "" : ",") + std::to_string(r.first);

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // mimo_synth.h - synthetic multi-axis flight logs for the mimo/ss tests, the seed sweep and the
 // benchmark: the rotational dynamics of quad-model's hover linearization (sysid::hover_structure
 // of the default parameters with rotational drag on) with a roll-pitch coupling put in on
@@ -69,8 +70,8 @@ inline sysid::StateSpaceStructure truth(double ixy_fraction = 0.3) {
 
 struct Log {
   std::vector<double> t;
-  std::vector<std::vector<double>> u;  // 3 torques, N m
-  std::vector<std::vector<double>> y;  // p q r phi theta
+  std::vector<std::vector<double>> u;              // 3 torques, N m
+  std::vector<std::vector<double>> y;              // p q r phi theta
   std::vector<std::pair<double, double>> records;  // t0, t1 of each sweep
 };
 
@@ -85,8 +86,10 @@ inline Log fly(const sysid::StateSpaceStructure& s, unsigned seed, bool doublets
   Eigen::MatrixXd a(5, 5), b(5, 3);
   const std::vector<double> th = s.values();
   for (int r = 0; r < 5; ++r) {
-    for (int c = 0; c < 5; ++c) a(r, c) = s.a[r][c].parameter < 0 ? s.a[r][c].value : s.a[r][c].value * th[s.a[r][c].parameter];
-    for (int c = 0; c < 3; ++c) b(r, c) = s.b[r][c].parameter < 0 ? s.b[r][c].value : s.b[r][c].value * th[s.b[r][c].parameter];
+    for (int c = 0; c < 5; ++c)
+      a(r, c) = s.a[r][c].parameter < 0 ? s.a[r][c].value : s.a[r][c].value * th[s.a[r][c].parameter];
+    for (int c = 0; c < 3; ++c)
+      b(r, c) = s.b[r][c].parameter < 0 ? s.b[r][c].value : s.b[r][c].value * th[s.b[r][c].parameter];
   }
   Eigen::MatrixXd ad, bd;
   model::c2d_zoh(a, b, kDt, &ad, &bd);

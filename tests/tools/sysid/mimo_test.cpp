@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Multi-input frequency responses (MISOSA) and the state-space fit (DERIVID) on logs of a
 // coupled craft (mimo_synth.h): the conditioned responses against the truth where the plain
 // single-input ones are biased, the derivatives within their Cramer-Rao bounds over seeds,

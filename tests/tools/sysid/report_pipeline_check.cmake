@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # The main job (tools/demo) end to end on the simulated board, with a coarse tolerance: a blank
 # FAT32 card image, the exact image flown by quad-sitl with the card attached, the log taken off
 # the card (quad-log extract), converted (quad-log csv), and quad-sysid report --check: for every

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // quad-sysid report end to end on logs the test makes: flight-test records flown through
 // quad-model's closed loop (model::fly_script, the law and estimator the firmware flies) or
 // through a known transfer function, written as the CSV quad-log csv writes (the columns the
@@ -61,9 +62,9 @@ int lines(const std::string& s) { return (int)std::count(s.begin(), s.end(), '\n
 // A log being assembled: records one after the other, trim between them.
 struct LogBuilder {
   static constexpr double kDt = 0.01;
-  std::vector<std::string> names = {"t_s",          "flags",        "script",      "script_axis", "script_kind",
-                                    "roll_sp_rad",  "pitch_sp_rad", "yaw_rate_sp", "roll_rad",    "pitch_rad",
-                                    "r_rad_s"};
+  std::vector<std::string> names = {"t_s",         "flags",       "script",       "script_axis",
+                                    "script_kind", "roll_sp_rad", "pitch_sp_rad", "yaw_rate_sp",
+                                    "roll_rad",    "pitch_rad",   "r_rad_s"};
   std::vector<std::vector<double>> rows;
   bool with_kind = true;
   double t = 0;
@@ -140,7 +141,8 @@ model::ScriptTrace fly(const model::Params& p, int axis, const std::vector<doubl
   run.compute_delay_s = 0.006;  // the report's default
   model::ScriptTrace tr;
   std::string err;
-  EXPECT_TRUE(model::fly_script(p, cli::registered_law_factory(cli::active_law())(), cli::mixer_as_flown(), run, &tr, &err))
+  EXPECT_TRUE(
+      model::fly_script(p, cli::registered_law_factory(cli::active_law())(), cli::mixer_as_flown(), run, &tr, &err))
       << err;
   return tr;
 }

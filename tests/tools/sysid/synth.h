@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // synth.h - synthetic flight logs for the sysid tests and benchmark: the paper's identified
 // models driven by the firmware's own excitation (libs/chirp), simulated exactly
 // (sysid::simulate, itself checked against closed-form responses in sysid_test), with
@@ -59,8 +60,8 @@ inline void add_noise(Log* log, double noise_std, unsigned seed) {
 }
 
 // Trim value `trim_u` on the input and `trim_y` on the output: the model acts on deviations.
-inline Log chirp_log(const sysid::TransferFunction& tf, const chirp::SweepConfig& cfg, double noise_std,
-                     unsigned seed, double trim_u = 0, double trim_y = 0) {
+inline Log chirp_log(const sysid::TransferFunction& tf, const chirp::SweepConfig& cfg, double noise_std, unsigned seed,
+                     double trim_u = 0, double trim_y = 0) {
   chirp::Sweep sweep(cfg);
   sweep.start();
   Log log;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // How long a 60 s, 100 Hz flight log takes through quad-sysid: the paper's roll model swept by
 // the firmware's chirp (3 s trim, 54 s sweep 0.5..25 rad/s, 3 s trim), with output noise.
 // Prints the library stages (median of 7 runs) and the whole CLI run; asserts nothing.
@@ -14,9 +15,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double ms_since(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
+double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());

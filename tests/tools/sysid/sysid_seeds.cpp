@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The spread behind the fixed-seed tests: each of the paper's models swept as in the tests
 // (synth.h), fitted over N noise seeds (default 30; argv[1] overrides), worst coefficient error
 // and delay error printed as median / 90th percentile / worst. Built with the tests, run by hand
@@ -61,10 +62,11 @@ int main(int argc, char** argv) {
     std::sort(coef.begin(), coef.end());
     std::sort(delay.begin(), delay.end());
     auto pct = [](const std::vector<double>& v, double p) { return v[(size_t)std::floor(p * (double)(v.size() - 1))]; };
-    std::printf("%-6s coefficient %.2f / %.2f / %.2f %%, delay %.2f / %.2f / %.2f ms, "
-                "mean coherence >= %.3f, J <= %.2f, refused %d\n",
-                c.name, pct(coef, 0.5), pct(coef, 0.9), coef.back(), pct(delay, 0.5), pct(delay, 0.9), delay.back(),
-                coherence, cost, refused);
+    std::printf(
+        "%-6s coefficient %.2f / %.2f / %.2f %%, delay %.2f / %.2f / %.2f ms, "
+        "mean coherence >= %.3f, J <= %.2f, refused %d\n",
+        c.name, pct(coef, 0.5), pct(coef, 0.9), coef.back(), pct(delay, 0.5), pct(delay, 0.9), delay.back(), coherence,
+        cost, refused);
   }
   return 0;
 }

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Library tests for tools/sysid. Expectations come from closed-form responses, hand-computed
 // costs and statistics (Bendat & Piersol), and the paper's published models; never from this
 // implementation's own output.
@@ -245,7 +246,9 @@ TEST(Model, RootsAndChecks) {
   }
   EXPECT_TRUE(sysid::roots({3.0}).empty());
   EXPECT_NE(error_of([] { sysid::check_model({{1.0}, {2.0, 1.0}, 0}); }).find("monic"), std::string::npos);
-  EXPECT_NE(error_of([] { sysid::check_model({{1.0, 0, 0}, {1.0, 1.0}, 0}); }).find("not realizable"),
+  EXPECT_NE(error_of([] {
+              sysid::check_model({{1.0, 0, 0}, {1.0, 1.0}, 0});
+            }).find("not realizable"),
             std::string::npos);
   EXPECT_NE(error_of([] { sysid::check_model({{1.0}, {1.0, 1.0}, -0.1}); }).find("delay"), std::string::npos);
   EXPECT_NE(error_of([] { sysid::check_model({{NAN}, {1.0, 1.0}, 0}); }).find("not finite"), std::string::npos);
@@ -391,7 +394,9 @@ TEST(FrequencyResponse, RefusesWindowsThatDoNotFitAndBadSignals) {
   y[10] = NAN;
   EXPECT_NE(error_of([&] { sysid::estimate_frequency_response(u, y, 0.01, {}); }).find("not finite"),
             std::string::npos);
-  EXPECT_NE(error_of([&] { sysid::estimate_frequency_response({1, 2}, {1, 2}, 0.01, {}); }).find("at least 64"),
+  EXPECT_NE(error_of([&] {
+              sysid::estimate_frequency_response({1, 2}, {1, 2}, 0.01, {});
+            }).find("at least 64"),
             std::string::npos);
 }
 
@@ -528,8 +533,8 @@ TEST(Fit, CramerRaoBoundsMatchANumericalHessianOfJ) {
     EXPECT_NEAR(p->cr_bound / std::sqrt(inv(i, i)), 1.0, 0.01) << names[i];
     EXPECT_NEAR(p->insensitivity / (1.0 / std::sqrt(h(i, i))), 1.0, 0.01) << names[i];
   }
-  const auto b0 = std::find_if(r.parameters.begin(), r.parameters.end(),
-                               [](const sysid::Parameter& q) { return q.name == "b0"; });
+  const auto b0 =
+      std::find_if(r.parameters.begin(), r.parameters.end(), [](const sysid::Parameter& q) { return q.name == "b0"; });
   ASSERT_NE(b0, r.parameters.end());
   EXPECT_TRUE(b0->fixed);
   EXPECT_EQ(b0->value, 0.0);
@@ -564,20 +569,23 @@ TEST(Fit, OptionErrors) {
   o.num_order = 1;
   o.den_order = 2;
   o.fixed = {{"c1", 0.0}};
-  EXPECT_NE(error_of([&] { sysid::fit_transfer_function(fr, o); }).find("--fix c1: no such parameter (b0..b1, a0..a1, tau)"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of([&] { sysid::fit_transfer_function(fr, o); }).find("--fix c1: no such parameter (b0..b1, a0..a1, tau)"),
+      std::string::npos);
   o.fixed = {{"a2", 1.0}};
   EXPECT_NE(error_of([&] { sysid::fit_transfer_function(fr, o); }).find("no such parameter"), std::string::npos);
   o.fixed = {{"b0", 0}, {"b1", 1}, {"a0", 1}, {"a1", 1}};
-  EXPECT_NE(error_of([&] { sysid::fit_transfer_function(fr, o); }).find("every parameter is fixed"),
-            std::string::npos);
+  EXPECT_NE(error_of([&] { sysid::fit_transfer_function(fr, o); }).find("every parameter is fixed"), std::string::npos);
   o.fixed.clear();
   o.num_order = 3;
   EXPECT_NE(error_of([&] { sysid::fit_transfer_function(fr, o); }).find("not realizable"), std::string::npos);
   o.num_order = 1;
   o.w_min_rad_s = 100;
   o.w_max_rad_s = 200;
-  EXPECT_NE(error_of([&] { sysid::fit_transfer_function(fr, o); }).find("no frequency of the response lies between 100 and 200 rad/s"), std::string::npos);
+  EXPECT_NE(error_of([&] {
+              sysid::fit_transfer_function(fr, o);
+            }).find("no frequency of the response lies between 100 and 200 rad/s"),
+            std::string::npos);
   o.w_min_rad_s = 10;
   o.w_max_rad_s = 5;
   EXPECT_NE(error_of([&] { sysid::fit_transfer_function(fr, o); }).find("--wmax must be above"), std::string::npos);
@@ -733,7 +741,8 @@ TEST(Report, JsonRoundTripAndRefusal) {
   const TransferFunction back = sysid::model_from_json(nlohmann::json::parse(j.dump()), &hold);
   EXPECT_EQ(hold, InputHold::kZeroOrder);
   expect_model_near(back, synth::yaw(), 1e-6, 1e-7);
-  EXPECT_EQ(sysid::describe({{2.305, 0.0}, {1.0, 3.894, 3.967}, 0.197}), "(2.305 s) / (s^2 + 3.894 s + 3.967) e^(-0.197 s)");
+  EXPECT_EQ(sysid::describe({{2.305, 0.0}, {1.0, 3.894, 3.967}, 0.197}),
+            "(2.305 s) / (s^2 + 3.894 s + 3.967) e^(-0.197 s)");
   EXPECT_EQ(sysid::describe({{-1.0, 2.0}, {1.0, -1.0}, 0}), "(-s + 2) / (s - 1)");
   nlohmann::json refused = j;
   refused["refused"] = true;

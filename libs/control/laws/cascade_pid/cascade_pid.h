@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // cascade_pid.h - law 1, the paper's cascade: roll and pitch angle P loops feeding rate PID
 // loops, yaw a rate PI loop, five Beauregard PIDs as in the paper ("roll angle and rate, pitch
 // angle and rate, yaw rate"). Gains from cascade_pid_config.h.
@@ -15,8 +16,8 @@
 #pragma once
 
 #include "control_law.h"
-#include "vertical_loop.h"
 #include "pid.h"
+#include "vertical_loop.h"
 
 namespace control {
 
@@ -28,14 +29,14 @@ class CascadePid {
     float td_s;
   };
   struct Config {
-    Gains roll_angle, pitch_angle;  // rad -> rad/s
-    Gains roll_rate, pitch_rate;    // rad/s -> N m
-    Gains yaw_rate;                 // rad/s -> N m
+    Gains roll_angle, pitch_angle;    // rad -> rad/s
+    Gains roll_rate, pitch_rate;      // rad/s -> N m
+    Gains yaw_rate;                   // rad/s -> N m
     float rate_derivative_cutoff_hz;  // rate loops with a derivative (Td > 0); 0 = unfiltered
     pid::DerivativeSign derivative_sign;
     float max_tilt_rate_rad_s;
-    float heading_kp_per_s;     // yaw angle mode: rad -> rad/s
-    float max_yaw_rate_rad_s;   // the heading loop's output limit
+    float heading_kp_per_s;    // yaw angle mode: rad -> rad/s
+    float max_yaw_rate_rad_s;  // the heading loop's output limit
     float takeoff_collective;
     float sample_time_s;
   };

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // cascade_pid_config.h - the gains and limits of the paper's cascade, in one place.
 //
 // Table "Initial PID values" of the paper, in its units: the rate loops output a torque in N m

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "state_feedback.h"
 
 #include "hal/progmem.h"
@@ -95,9 +96,10 @@ quad::VirtualCommands StateFeedback::update(const quad::AttitudeState& s, const 
   }
   // Roll and pitch: no angle error in rate mode, the rate error instead of the rate.
   const AxisError roll = roll_error(s, sp), pitch = pitch_error(s, sp);
-  const float yaw_rate_error = sp.yaw_mode == quad::AxisMode::kRate ? s.yaw_rate_rad_s - sp.yaw_rate_rad_s : s.yaw_rate_rad_s;
-  const float dx[kStates] = {roll.angle_rad,     pitch.angle_rad,      yaw_error,
-                             roll.rate_rad_s,    pitch.rate_rad_s,     yaw_rate_error};
+  const float yaw_rate_error =
+      sp.yaw_mode == quad::AxisMode::kRate ? s.yaw_rate_rad_s - sp.yaw_rate_rad_s : s.yaw_rate_rad_s;
+  const float dx[kStates] = {roll.angle_rad,  pitch.angle_rad,  yaw_error,
+                             roll.rate_rad_s, pitch.rate_rad_s, yaw_rate_error};
   float u[kInputs];
   for (uint8_t i = 0; i < kInputs; ++i) {
     float acc = 0;

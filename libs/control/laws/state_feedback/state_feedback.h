@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // state_feedback.h - law 2: full state feedback u = -K (x - x_ref), K from a generated header
 // (state_feedback_gains.h; the state, input and header format are defined there and in this
 // folder's README.md). Contract: control_law.h.
