@@ -147,7 +147,7 @@ void run_iteration() {
   }
   g_now_sub_ms_us = (uint16_t)sub_us;
   flight::begin_iteration(g_now_ms);
-  g_scheduler.run_tick(hal::clock::now_ticks);
+  g_scheduler.run_tick(hal::clock::now_ticks, config::kSlowTaskDeadline_us);
   uint32_t busy = (hal::clock::now_ticks() - start) * hal::clock::kCpuCyclesPerTick;
   g_loop_stats.record(busy, ticks_seen);
   flight::set_loop_healthy(g_loop_health.update(g_loop_stats));

@@ -42,6 +42,10 @@ namespace config {
 constexpr uint16_t kLoopHz = QUAD_LOOP_HZ;
 constexpr float kLoopDt_s = 1.0f / kLoopHz;
 constexpr uint32_t kLoopPeriod_us = 1000000UL / kLoopHz;
+// A slow task (navigator, reports, battery, LED) runs on a tick only if its worst measured run
+// ends within this much of the tick (libs/scheduler); else on the next tick. The rest of the
+// period is the margin for interrupts and the loop's own bookkeeping.
+constexpr uint16_t kSlowTaskDeadline_us = (uint16_t)(kLoopPeriod_us * 85UL / 100UL);
 constexpr uint32_t kCpuHz = hal::board::kCpuHz;  // cmake/QuadBoard.cmake
 constexpr uint32_t kLoopPeriodCycles = kCpuHz / kLoopHz;
 constexpr uint32_t kTimerTickHz = hal::clock::kTickHz;

@@ -226,6 +226,9 @@ void apply_calibration() {
   attitude::Estimator::Config est;
   est.heading.declination_rad = g.cal.declination_rad;  // the hard and soft iron: the corrector's
   g.estimator.configure(est);
+  // Calibration runs disarmed only: the estimate starts again from the next corrected sample
+  // instead of converging onto the new level at the filter's (GPS-aided: 4 s) time constant.
+  if (!g.supervisor.armed()) g.estimating = false;
 }
 
 // The loop's heartbeat in retained RAM: what a restore after a watchdog reset needs.

@@ -48,17 +48,27 @@ Scheduler::Error Scheduler::init(const TaskSpec* tasks, TaskStats* stats, uint8_
   return Error::kNone;
 }
 
-void Scheduler::run_tick(TickClock clock) {
+void Scheduler::run_tick(TickClock clock, uint16_t slow_deadline_us) {
+  const uint32_t tick_start = clock();
   for (uint8_t i = 0; i < count_; ++i) {
     if (countdown_[i]) {
       --countdown_[i];
       continue;
     }
-    countdown_[i] = (uint16_t)(divider_[i] - 1);
+    TaskStats& s = stats_[i];
+    if (slow_deadline_us != 0 && divider_[i] > 1 && waited_[i] + 1u < divider_[i]) {
+      const uint32_t elapsed_us = (clock() - tick_start) >> 1;
+      if (elapsed_us + s.max_us > slow_deadline_us) {
+        ++waited_[i];  // still due: tried again on the next tick
+        ++deferrals_;
+        continue;
+      }
+    }
+    countdown_[i] = (uint16_t)(divider_[i] - 1 - waited_[i]);
+    waited_[i] = 0;
     uint32_t t0 = clock();
     tasks_[i].run();
     uint32_t us = (clock() - t0) >> 1;
-    TaskStats& s = stats_[i];
     s.last_us = us > 0xFFFF ? 0xFFFF : (uint16_t)us;
     if (s.last_us > s.max_us) s.max_us = s.last_us;
     if (us > tasks_[i].budget_us && s.overruns != 0xFFFF) ++s.overruns;

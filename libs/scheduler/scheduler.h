@@ -82,8 +82,15 @@ class Scheduler {
 
   // tasks and stats are owned by the caller and must outlive the scheduler.
   Error init(const TaskSpec* tasks, TaskStats* stats, uint8_t count, uint16_t loop_hz);
-  // Runs every task due at this tick, in table order, timing each with `clock`.
-  void run_tick(TickClock clock);
+  // Runs every task due at this tick, in table order, timing each with `clock`. With
+  // slow_deadline_us > 0, a slow task (rate below the loop rate) whose worst measured run would
+  // end more than slow_deadline_us after the tick began waits for the next tick instead (as
+  // ArduPilot's scheduler runs a task only in the time left of a tick): a report line or the
+  // navigator never lands on a tick the 100 Hz tasks have already filled. It waits at most
+  // (loop rate / its rate - 1) ticks in a row, and its next run comes that much sooner, so it
+  // keeps its rate and is never starved.
+  void run_tick(TickClock clock, uint16_t slow_deadline_us = 0);
+  uint32_t deferrals() const { return deferrals_; }
 
   uint32_t tick() const { return tick_; }
   uint8_t count() const { return count_; }
@@ -97,7 +104,9 @@ class Scheduler {
   uint8_t count_ = 0;
   uint16_t divider_[kMaxTasks] = {};
   uint16_t countdown_[kMaxTasks] = {};
+  uint16_t waited_[kMaxTasks] = {};  // ticks a due slow task has waited for room
   uint32_t tick_ = 0;
+  uint32_t deferrals_ = 0;
 };
 
 }  // namespace sched

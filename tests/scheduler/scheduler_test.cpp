@@ -146,3 +146,64 @@ TEST(LoopHealth, HealthyOnlyAfterASecondWithoutOverrunOrMissedTick) {
 }
 
 }  // namespace
+
+namespace {
+// A 100 Hz task whose cost the test sets per tick, and a 10 Hz report of 2 ms.
+uint32_t g_heavy_cost_ticks = 0;
+void heavy_task() {
+  g_log.push_back("heavy");
+  g_now += g_heavy_cost_ticks;
+}
+void report_task() {
+  g_log.push_back("report");
+  g_now += 4000;  // 2,000 us
+}
+}  // namespace
+
+TEST_F(SchedulerTest, ASlowTaskWaitsForATickWithRoomAndKeepsItsRate) {
+  const sched::TaskSpec tasks[] = {{heavy_task, 100, 9000, "heavy"}, {report_task, 10, 4000, "report"}};
+  sched::TaskStats stats[2];
+  sched::Scheduler s;
+  ASSERT_EQ(s.init(tasks, stats, 2, 100), sched::Scheduler::Error::kNone);
+  const uint16_t deadline_us = 8500;
+  uint32_t late_ends = 0;
+  for (int tick = 0; tick < 1000; ++tick) {
+    // Every 7th tick the 100 Hz work takes 7 ms: a 2 ms report after it would end at 9 ms.
+    g_heavy_cost_ticks = (tick % 7 == 0) ? 14000 : 8000;
+    const uint32_t start = g_now;
+    s.run_tick(fake_clock, deadline_us);
+    if ((g_now - start) / 2 > deadline_us) ++late_ends;
+    g_now = start + 20000;  // the next 10 ms tick
+  }
+  EXPECT_EQ(late_ends, 0u);          // (the report measured once, at its first run)
+  EXPECT_GT(s.deferrals(), 0u);      // some reports did wait
+  EXPECT_EQ(s.stats(1).runs, 100u);  // and the report still ran at 10 Hz
+  EXPECT_EQ(s.stats(0).runs, 1000u);
+}
+
+TEST_F(SchedulerTest, ASlowTaskIsNeverStarvedEvenWhenNoTickHasRoom) {
+  const sched::TaskSpec tasks[] = {{heavy_task, 100, 9000, "heavy"}, {report_task, 10, 4000, "report"}};
+  sched::TaskStats stats[2];
+  sched::Scheduler s;
+  ASSERT_EQ(s.init(tasks, stats, 2, 100), sched::Scheduler::Error::kNone);
+  g_heavy_cost_ticks = 14000;  // 7 ms every tick: the report never fits in 8.5 ms
+  for (int tick = 0; tick < 100; ++tick) {
+    const uint32_t start = g_now;
+    s.run_tick(fake_clock, 8500);
+    g_now = start + 20000;
+  }
+  // It waits at most 9 ticks, then runs anyway: once per 10 ticks, as its rate says.
+  EXPECT_GE(s.stats(1).runs, 9u);
+  EXPECT_LE(s.stats(1).runs, 10u);
+}
+
+TEST_F(SchedulerTest, WithoutADeadlineNothingWaits) {
+  const sched::TaskSpec tasks[] = {{heavy_task, 100, 9000, "heavy"}, {report_task, 10, 4000, "report"}};
+  sched::TaskStats stats[2];
+  sched::Scheduler s;
+  ASSERT_EQ(s.init(tasks, stats, 2, 100), sched::Scheduler::Error::kNone);
+  g_heavy_cost_ticks = 18000;
+  for (int tick = 0; tick < 100; ++tick) s.run_tick(fake_clock);
+  EXPECT_EQ(s.deferrals(), 0u);
+  EXPECT_EQ(s.stats(1).runs, 10u);
+}
