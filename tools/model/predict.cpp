@@ -49,6 +49,7 @@ bool fly_script(const Params& params, const LawStep& law, const MixStep& mix, co
   attitude::Estimator est;
   est.configure(attitude::Estimator::Config());
   est.reset(imu_sample(quad.sensed_output()));
+  if (run.gps_aided) est.set_earth_acceleration(0.0f, 0.0f, true);
   const quad::Setpoints trim_sp = {0, 0, 0, (float)collective};
 
   out->names = {"t_s",       "script",  "roll_sp_rad",   "pitch_sp_rad",  "yaw_rate_sp", "roll_rad",

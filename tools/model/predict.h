@@ -26,6 +26,10 @@ struct ScriptRun {
   bool virtual_command = false;  // added to U2..U4 (bare airframe) instead of the setpoint
   std::vector<double> signal;    // one value per loop period
   bool estimator = true;         // false: the law sees the true state (ideal sensing)
+  // The firmware's estimator runs GPS-aided while it has a fix (4 x the filter's time constant,
+  // the craft's own acceleration taken out: near zero in a hovering chirp), as in quad-sitl and
+  // in an outdoor flight; false for a flight without GPS.
+  bool gps_aided = true;
   double lead_in_s = 2.0;        // hover before the first sample (estimator and law settle)
   double compute_delay_s = 0.0;  // sensors read -> pulses written, within one loop period
 };
