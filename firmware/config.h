@@ -350,7 +350,8 @@ inline void load_mission(nav::Mission& mission) {
   static const float kOffsets_m[][2] PROGMEM = {{20, 0}, {20, 20}, {0, 20}, {0, 0}};
   gps::LocalFrame frame;
   frame.set_origin(gps::Location{kMissionOriginLat_e7, kMissionOriginLon_e7});
-  for (uint8_t i = 0; i < sizeof kOffsets_m / sizeof kOffsets_m[0]; ++i) {
+  constexpr uint8_t kCount = sizeof kOffsets_m / sizeof kOffsets_m[0];
+  for (uint8_t i = 0; i < kCount; ++i) {
     const gps::Location p = frame.from_ne_m(pgm_read_float(&kOffsets_m[i][0]), pgm_read_float(&kOffsets_m[i][1]));
     mission.add(nav::Waypoint{p, kMissionAlt_m, kMissionAcceptance_m});
   }

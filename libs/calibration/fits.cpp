@@ -120,12 +120,15 @@ quad::Vec3f StillWindow::mean() const {
   const float k = 1.0f / kStillSamples;
   return {sum_.x * k, sum_.y * k, sum_.z * k};
 }
+// The halves of the window in whole samples (the first half is the smaller when odd).
+constexpr uint8_t kFirstHalfSamples = kStillSamples / 2;
+constexpr uint8_t kSecondHalfSamples = kStillSamples - kFirstHalfSamples;
 quad::Vec3f StillWindow::first_half_mean() const {
-  const float k = 1.0f / (kStillSamples / 2);
+  const float k = 1.0f / kFirstHalfSamples;
   return {half_sum_.x * k, half_sum_.y * k, half_sum_.z * k};
 }
 quad::Vec3f StillWindow::second_half_mean() const {
-  const float k = 1.0f / (kStillSamples - kStillSamples / 2);
+  const float k = 1.0f / kSecondHalfSamples;
   return {(sum_.x - half_sum_.x) * k, (sum_.y - half_sum_.y) * k, (sum_.z - half_sum_.z) * k};
 }
 

@@ -48,12 +48,10 @@ void Session::start(Procedure p, const Inputs& in) {
     refusal = Message::kRefusedArmed;
   } else if (p == Procedure::kEsc && in.rc_link && !in.throttle_low) {
     refusal = Message::kRefusedThrottleUp;
-  } else if ((p == Procedure::kLevel || p == Procedure::kSixPosition) && !(in.healthy & quad::kSensorAccel)) {
-    refusal = Message::kRefusedNoSensor;
-  } else if (p == Procedure::kCompass && !(in.healthy & quad::kSensorMag)) {
-    refusal = Message::kRefusedNoSensor;
-  } else if (p == Procedure::kTransmitter && !in.rc_link) {
-    refusal = Message::kRefusedNoSensor;
+  } else if (((p == Procedure::kLevel || p == Procedure::kSixPosition) && !(in.healthy & quad::kSensorAccel)) ||
+             (p == Procedure::kCompass && !(in.healthy & quad::kSensorMag)) ||
+             (p == Procedure::kTransmitter && !in.rc_link)) {
+    refusal = Message::kRefusedNoSensor;  // the sensor (or the radio) the procedure reads is missing
   }
   if (refusal != Message::kCount) {
     emit(refusal);

@@ -71,7 +71,7 @@ hal::i2c::Status Link::read(uint8_t reg, uint8_t* data, uint8_t length) {
   return account(hal::i2c::read_registers(address_, reg, data, length, timeout_us((uint8_t)(length + 3))));
 }
 
-bool Link::queue(hal::i2c::ReadJob& job, uint8_t reg, uint8_t* data, uint8_t length) {
+bool Link::queue(hal::i2c::ReadJob& job, uint8_t reg, uint8_t* data, uint8_t length) const {
   return hal::i2c::queue_read(job, address_, reg, data, length, timeout_us((uint8_t)(length + 3)));
 }
 

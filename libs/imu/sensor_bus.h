@@ -59,7 +59,7 @@ class Link {
   // read() in two halves, run by the TWI interrupt in between (hal::i2c::queue_read): queue()
   // false means nothing was queued; finish() waits, counts and returns as read() would; discard()
   // settles a queued read whose bytes nobody wants, counting nothing.
-  bool queue(hal::i2c::ReadJob& job, uint8_t reg, uint8_t* data, uint8_t length);
+  bool queue(hal::i2c::ReadJob& job, uint8_t reg, uint8_t* data, uint8_t length) const;
   hal::i2c::Status finish(hal::i2c::ReadJob& job) { return account(hal::i2c::finish(job)); }
   static void discard(hal::i2c::ReadJob& job) { (void)hal::i2c::finish(job); }
 
