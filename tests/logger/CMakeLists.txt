@@ -11,6 +11,7 @@ if(TARGET logger_test)
   target_compile_features(logger_test PRIVATE cxx_std_17)
   target_compile_definitions(logger_test PRIVATE
     QUAD_MKFS_VFAT="${QUAD_MKFS_VFAT}" QUAD_FSCK_VFAT="${QUAD_FSCK_VFAT}"
-    QUAD_MCOPY="${QUAD_MCOPY}" QUAD_MDEL="${QUAD_MDEL}" QUAD_LOG_BIN="$<TARGET_FILE:quad-log>")
+    QUAD_MCOPY="${QUAD_MCOPY}" QUAD_MDEL="${QUAD_MDEL}" QUAD_LOG_BIN="$<TARGET_FILE:quad-log>"
+    QUAD_LOGGER_TESTDATA="${CMAKE_CURRENT_SOURCE_DIR}/testdata")
   add_dependencies(logger_test quad-log)
 endif()

@@ -96,6 +96,34 @@ TEST(QuadLog, ExtractInfoCsvPlot) {
   EXPECT_GT(fs::file_size(png), 1000u);
 }
 
+// A log of the first firmware that logged (commit 2eaeca1), committed as it wrote it
+// (testdata/make_first_firmware_log.sh): format version 1 with an older schema than today's (ROW
+// without script_kind, rc5_us a u16 of us where it is now a byte of 8 us, no HGT record).
+// quad-log reads every log by the schema the log carries, so an old log reads as it did.
+TEST(QuadLog, ReadsALogOfTheFirstLoggingFirmware) {
+  const std::string bin = std::string(QUAD_LOGGER_TESTDATA) + "/first_firmware_v1.bin";
+  std::string out;
+  ASSERT_EQ(run(quad_log() + " info " + bin, &out), 0) << out;
+  EXPECT_NE(out.find("format version 1, session 0x5eed0001"), std::string::npos) << out;
+  EXPECT_NE(out.find("blocks: 8 valid of 8"), std::string::npos) << out;
+  EXPECT_NE(out.find("rows: 20 kept, 0 dropped"), std::string::npos) << out;
+  EXPECT_NE(out.find("rate 100.00 Hz"), std::string::npos) << out;
+  EXPECT_NE(out.find("stack: 1234 bytes never used"), std::string::npos) << out;
+  EXPECT_NE(out.find("boot"), std::string::npos) << out;
+  EXPECT_NE(out.find("armed"), std::string::npos) << out;
+
+  ASSERT_EQ(run(quad_log() + " csv " + bin + " --columns t_s,rc5_us,roll_rad,esc1_us", &out), 0) << out;
+  EXPECT_NE(out.find("# units,s,us,rad,us\nt_s,rc5_us,roll_rad,esc1_us\n1.000000,1500,0,1100\n"), std::string::npos)
+      << out;
+  EXPECT_NE(out.find("\n1.190000,1519,0.19,1290\n"), std::string::npos) << out;  // the last row
+  EXPECT_EQ(lines(out), 23);                                                     // 2 comments, header, 20 rows
+  // What the old firmware did not log is a clear error, not a column of zeros.
+  EXPECT_EQ(run(quad_log() + " csv " + bin + " --columns script_kind", &out), 1);
+  EXPECT_NE(out.find("no column 'script_kind'"), std::string::npos) << out;
+  EXPECT_EQ(run(quad_log() + " csv " + bin + " --type HGT", &out), 1);
+  EXPECT_EQ(lines(out), 1) << out;
+}
+
 TEST(QuadLog, BadInputIsOneLineAndADocumentedExitStatus) {
   test_support::Image img = logged_card("clibad", 20);
   const std::string dir = test_support::temp_dir() + "/bad";

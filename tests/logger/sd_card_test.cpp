@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The SD driver (libs/logger/sd_spi_card) against the bus-level card model.
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/resource.h>
 
 #include <fstream>
 #include <memory>
@@ -192,6 +194,47 @@ TEST(SdSpiCard, WriteErrorsAreReported) {
   std::vector<uint8_t> data(512, 1);
   EXPECT_EQ(rig.card.write_block(3, data.data()), SdError::kWriteRejected);
   EXPECT_EQ(rig.card.counters().write_rejects, 1u);
+}
+
+// The image file on the host refuses a block (a full disk, here a file-size limit below the
+// block's offset, EFBIG): the card model says which block and why instead of dropping it.
+TEST(SdCardModel, ABlockTheImageFileCannotTakeIsReported) {
+  Rig rig;
+  ASSERT_EQ(rig.card.init(logger::SdConfig(), hal::clock::now_us), SdError::kNone);
+  std::vector<uint8_t> data(512, 0xA5);
+  ASSERT_EQ(rig.card.write_block(2, data.data()), SdError::kNone);
+  EXPECT_EQ(rig.model->image_error(), "");
+
+  rlimit saved{};
+  ASSERT_EQ(getrlimit(RLIMIT_FSIZE, &saved), 0);
+  rlimit small = saved;
+  small.rlim_cur = 8 * 512;  // blocks 0..7 only
+  void (*saved_handler)(int) = signal(SIGXFSZ, SIG_IGN);  // EFBIG instead of the signal
+  ASSERT_EQ(setrlimit(RLIMIT_FSIZE, &small), 0);
+  const SdError on_card = rig.card.write_block(100, data.data());
+  const SdError after = rig.card.write_block(101, data.data());
+  setrlimit(RLIMIT_FSIZE, &saved);
+  signal(SIGXFSZ, saved_handler);
+
+  // The card accepted both (its own storage took them); the image file did not.
+  EXPECT_EQ(on_card, SdError::kNone);
+  EXPECT_EQ(after, SdError::kNone);
+  EXPECT_EQ(std::vector<uint8_t>(rig.model->block(100), rig.model->block(100) + 512), data);
+  const std::string& error = rig.model->image_error();
+  EXPECT_NE(error.find("cannot write block 100 of "), std::string::npos) << error;  // the first one
+  EXPECT_NE(error.find("sd.img: File too large"), std::string::npos) << error;
+  std::ifstream image(test_support::temp_dir() + "/sd.img", std::ios::binary);
+  image.seekg(100 * 512);
+  std::vector<char> on_disk(512);
+  image.read(on_disk.data(), 512);
+  EXPECT_EQ(on_disk, std::vector<char>(512, 0));
+
+  // Below the limit again, writes reach the file; the loss stays reported.
+  ASSERT_EQ(rig.card.write_block(3, data.data()), SdError::kNone);
+  image.seekg(3 * 512);
+  image.read(on_disk.data(), 512);
+  EXPECT_EQ(on_disk, std::vector<char>(512, (char)0xA5));
+  EXPECT_NE(rig.model->image_error().find("block 100"), std::string::npos);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "sd_card_model.h"
 
+#include <cerrno>
 #include <cstring>
 #include <stdexcept>
 
@@ -31,10 +32,13 @@ constexpr uint8_t kIllegal = 0x04, kCrcError = 0x08, kAddressError = 0x20, kPara
 
 SdCard::SdCard(const std::string& image_path) : SdCard(image_path, Config()) {}
 
-SdCard::SdCard(const std::string& image_path, const Config& config) : config_(config) {
+SdCard::SdCard(const std::string& image_path, const Config& config) : config_(config), image_path_(image_path) {
   if (config_.version1) config_.high_capacity = false;
   file_ = std::fopen(image_path.c_str(), "r+b");
   if (!file_) throw std::runtime_error("sd card model: cannot open " + image_path);
+  // Unbuffered: commit() writes each block through at once, and a failed write leaves nothing
+  // behind in a buffer to land later at another offset.
+  std::setvbuf(file_, nullptr, _IONBF, 0);
   std::fseek(file_, 0, SEEK_END);
   long size = std::ftell(file_);
   if (size <= 0 || size % kBlockBytes) {
@@ -55,9 +59,16 @@ SdCard::~SdCard() {
 
 void SdCard::commit(uint32_t block, const uint8_t* data) {
   std::memcpy(image_.data() + (size_t)block * kBlockBytes, data, kBlockBytes);
-  std::fseek(file_, (long)block * (long)kBlockBytes, SEEK_SET);
-  std::fwrite(data, 1, kBlockBytes, file_);
-  std::fflush(file_);
+  // Written through block by block: a run that ends any way (a crash of the tool too) leaves the
+  // image holding every block the card committed.
+  errno = 0;
+  const bool written = std::fseek(file_, (long)block * (long)kBlockBytes, SEEK_SET) == 0 &&
+                       std::fwrite(data, 1, kBlockBytes, file_) == kBlockBytes && std::fflush(file_) == 0;
+  if (!written && image_error_.empty()) {
+    image_error_ = "cannot write block " + std::to_string(block) + " of " + image_path_ + ": " +
+                   (errno ? std::strerror(errno) : "write failed");
+  }
+  if (!written) std::clearerr(file_);
 }
 
 void SdCard::lose_state() {

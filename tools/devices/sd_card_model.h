@@ -14,6 +14,10 @@
 // state lost), power cut. A block reaches the image (memory and file) only when its busy period
 // ends: after a power cut or a removal the image holds exactly the blocks the card committed.
 //
+// The image file is what a user takes off the card afterwards: a block the host could not write
+// there (disk full, I/O error) is data lost, so the card keeps the first such failure in
+// image_error() and the tool that owns the card reports it and fails (quad-sitl exits 1).
+//
 // The model reads no clock: its owner moves time with set_time_us() (the host SPI fake does
 // before every byte; the simulator from its cycle counter).
 #pragma once
@@ -79,6 +83,10 @@ class SdCard : public hal::fake::SpiDevice {
   const uint8_t* block(uint32_t index) const { return image_.data() + (size_t)index * kBlockBytes; }
   // Index of the last block committed by a write (UINT32_MAX before any).
   uint32_t last_committed_block() const { return last_committed_; }
+  // Empty while every committed block reached the image file; else why the first one did not
+  // ("cannot write block 100 of card.img: File too large"). The card itself goes on (the block
+  // is in image_ and readable): the loss is the host's, and its owner reports it.
+  const std::string& image_error() const { return image_error_; }
 
  private:
   enum class Rx : uint8_t { kCommand, kWriteToken, kWriteData };
@@ -92,7 +100,9 @@ class SdCard : public hal::fake::SpiDevice {
 
   Config config_;
   std::vector<uint8_t> image_;
+  std::string image_path_;
   std::FILE* file_ = nullptr;
+  std::string image_error_;
   uint64_t time_us_ = 0;
   bool present_ = true;
   bool selected_ = false;

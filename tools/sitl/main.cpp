@@ -314,6 +314,12 @@ int main(int argc, char** argv) {
     std::cerr << "quad-sitl: " << error << "\n";
     return 1;
   }
+  // The image file is the flight's log as a user takes it off the card: a block that did not
+  // reach it is data lost, however the flight went.
+  if (card && !card->image_error().empty()) {
+    std::cerr << "quad-sitl: --sd " << card->image_error() << "\n";
+    return 1;
+  }
   const int failed = sim->failed_assertions();
   if (failed) {
     std::cerr << "quad-sitl: " << opt.scenario.name << ": " << failed << " assertion(s) failed\n";

@@ -109,3 +109,10 @@ add_test(NAME sitl.partial_output
           -DSCENARIO=${CMAKE_CURRENT_SOURCE_DIR}/scenarios/disarmed.txt -DWORK=${CMAKE_CURRENT_BINARY_DIR}/partial
           -P ${CMAKE_CURRENT_SOURCE_DIR}/partial_output_check.cmake)
 set_tests_properties(sitl.partial_output PROPERTIES LABELS "sitl" TIMEOUT 300)
+
+# A card image the host cannot write (EFBIG past a file-size limit): exit 1 naming the block.
+add_test(NAME sitl.sd_image_write_error
+  COMMAND ${CMAKE_COMMAND} -DSITL=$<TARGET_FILE:quad-sitl> -DELF=${QUAD_AVR_IMAGE}
+          -DSCENARIO=${CMAKE_CURRENT_SOURCE_DIR}/scenarios/disarmed.txt -DMKFS=${QUAD_MKFS_VFAT_SITL}
+          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/sd_image_error -P ${CMAKE_CURRENT_SOURCE_DIR}/sd_image_error_check.cmake)
+set_tests_properties(sitl.sd_image_write_error PROPERTIES LABELS "sitl" TIMEOUT 300)
