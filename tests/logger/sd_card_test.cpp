@@ -208,7 +208,7 @@ TEST(SdCardModel, ABlockTheImageFileCannotTakeIsReported) {
   rlimit saved{};
   ASSERT_EQ(getrlimit(RLIMIT_FSIZE, &saved), 0);
   rlimit small = saved;
-  small.rlim_cur = 8 * 512;  // blocks 0..7 only
+  small.rlim_cur = 8 * 512;                               // blocks 0..7 only
   void (*saved_handler)(int) = signal(SIGXFSZ, SIG_IGN);  // EFBIG instead of the signal
   ASSERT_EQ(setrlimit(RLIMIT_FSIZE, &small), 0);
   const SdError on_card = rig.card.write_block(100, data.data());
