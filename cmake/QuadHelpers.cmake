@@ -99,6 +99,10 @@ function(quad_tool name)
   # `quad-<job> --version` prints "<name> <version>", the version the firmware banner prints.
   target_compile_definitions(${name} PRIVATE QUAD_TOOL_VERSION="${name} ${QUAD_VERSION_STRING}")
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+  # Every tool is tested for it here, so a new quad-* tool cannot ship without it.
+  add_test(NAME tools.version.${name} COMMAND ${name} --version)
+  set_tests_properties(tools.version.${name} PROPERTIES
+    PASS_REGULAR_EXPRESSION "^${name} ${PROJECT_VERSION}(\\+[0-9a-f]+(-dirty)?)?\n$")
 endfunction()
 
 # quad_fuzz(<name> SOURCES ... [INCLUDES ...] [DEFINES ...] [SECONDS n] [CORPUS dir] [STD std])

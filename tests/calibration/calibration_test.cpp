@@ -25,7 +25,13 @@ TEST(Record, DefaultsCorrectNothing) {
   quad::ImuSample s = {{0.1f, -0.2f, -9.7f}, {0.01f, 0.02f, 0.03f}, {0.2f, 0.01f, 0.4f}, 0, 0x0F};
   const quad::ImuSample before = s;
   corr.apply(s, 0x0F);
-  EXPECT_EQ(0, std::memcmp(&s, &before, sizeof s));
+  // Member by member: memcmp would compare the struct's padding after `healthy` too.
+  auto same = [](const quad::Vec3f& a, const quad::Vec3f& b) { return a.x == b.x && a.y == b.y && a.z == b.z; };
+  EXPECT_TRUE(same(s.accel_m_s2, before.accel_m_s2));
+  EXPECT_TRUE(same(s.gyro_rad_s, before.gyro_rad_s));
+  EXPECT_TRUE(same(s.mag_gauss, before.mag_gauss));
+  EXPECT_EQ(s.t_us, before.t_us);
+  EXPECT_EQ(s.healthy, before.healthy);
   EXPECT_FALSE(corr.trimmed());
   EXPECT_EQ(c.rc[0].min_us, 1024);
   EXPECT_EQ(c.rc[1].center_us, 1536);

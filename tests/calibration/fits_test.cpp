@@ -197,7 +197,8 @@ TEST_F(Fits, CompassRecoversHardAndSoftIronOverNoiseSeeds) {
     for (int i = 0; i < 6; ++i) cal.soft_iron[i] = r.soft_iron[i];
     calibration::Corrector corr;
     corr.configure(cal);
-    for (double yaw = -3.0; yaw < 3.1; yaw += 0.5) {
+    for (int step = 0; step <= 12; ++step) {
+      const double yaw = -3.0 + 0.5 * step;
       // The mean of 20 compass readings (0.003 G of noise is 0.8 deg on one reading).
       quad::ImuSample s;
       for (int n = 0; n < 4; ++n) s = sample(rot_z(yaw));  // the compass reads at 50 Hz

@@ -20,7 +20,8 @@ chirp::SweepConfig paper_roll_sweep() {
 
 TEST(Chirp, InstantaneousFrequencyFollowsTheFormula) {
   chirp::SweepConfig c = paper_roll_sweep();
-  for (double t = 0; t <= 40.0; t += 2.5) {
+  for (int step = 0; step <= 16; ++step) {
+    const double t = 2.5 * step;
     double k = 0.0187 * (std::exp(4.0 * t / 40.0) - 1.0);
     double w = 0.5 + k * (15.0 - 0.5);
     EXPECT_NEAR(chirp::sweep_frequency_rad_s(c, (float)t), w, 1e-4 * w) << "t=" << t;
@@ -148,6 +149,7 @@ TEST(Doublet, PlusThenMinusThenZero) {
   chirp::Doublet d(c);
   d.start();
   std::vector<float> out;
+  out.reserve(300);
   for (int i = 0; i < 300; ++i) out.push_back(d.update(kDt));
   EXPECT_EQ(out[0], 0.0f);
   EXPECT_EQ(out[99], 0.0f);

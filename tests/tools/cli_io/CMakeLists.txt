@@ -10,9 +10,5 @@ target_compile_definitions(tools_bad_input_test PRIVATE
   QUAD_BENCH_IMAGE="${PROJECT_SOURCE_DIR}/build/avr/firmware/bench/quadfc-bench.elf")
 target_compile_features(tools_bad_input_test PRIVATE cxx_std_17)
 
-# Every quad-* tool says its version (the firmware's: project version + commit).
-foreach(_tool quad-log quad-model quad-nmea quad-bench quad-sitl quad-sysid)
-  add_test(NAME tools.version.${_tool} COMMAND ${_tool} --version)
-  set_tests_properties(tools.version.${_tool} PROPERTIES
-    PASS_REGULAR_EXPRESSION "^${_tool} ${PROJECT_VERSION}(\\+[0-9a-f]+(-dirty)?)?\n$")
-endforeach()
+# Every quad-* tool says its version (the firmware's: project version + commit): quad_tool()
+# (cmake/QuadHelpers.cmake) adds tools.version.<tool> for each.
