@@ -34,16 +34,18 @@ void print_row(const char* what, const AxisSet& a) {
   // peak (deg or deg/s) | 5 % settling | 2 % settling | residual over the last 2 s
   auto cell = [](const Response& r, char* buf, size_t n) {
     const double deg = 180.0 / M_PI;
+    int length = 0;
     if (r.diverged) {
-      std::snprintf(buf, n, "%-30s", "diverged");
+      length = std::snprintf(buf, n, "%-30s", "diverged");
     } else if (!r.settled) {
-      std::snprintf(buf, n, "%5.2f  no settling, +-%.2f left", r.peak * deg, r.residual * deg);
+      length = std::snprintf(buf, n, "%5.2f  no settling, +-%.2f left", r.peak * deg, r.residual * deg);
     } else if (r.settle_2pct_s > r.t_s.back() - 2.0) {
-      std::snprintf(buf, n, "%5.2f %5.2f   -    +-%5.3f", r.peak * deg, r.settle_5pct_s, r.residual * deg);
+      length = std::snprintf(buf, n, "%5.2f %5.2f   -    +-%5.3f", r.peak * deg, r.settle_5pct_s, r.residual * deg);
     } else {
-      std::snprintf(buf, n, "%5.2f %5.2f %5.2f  +-%5.3f", r.peak * deg, r.settle_5pct_s, r.settle_2pct_s,
-                    r.residual * deg);
+      length = std::snprintf(buf, n, "%5.2f %5.2f %5.2f  +-%5.3f", r.peak * deg, r.settle_5pct_s, r.settle_2pct_s,
+                             r.residual * deg);
     }
+    EXPECT_TRUE(length >= 0 && (size_t)length < n) << "a table cell does not fit its " << n << " bytes";
   };
   char r[64], p[64], y[64];
   cell(a.roll, r, sizeof r);
@@ -188,7 +190,8 @@ TYPED_TEST_SUITE(EveryLaw, AllLaws);
 TYPED_TEST(EveryLaw, ReturnsToTrimAfterAnImpulseAlsoWithLatencyAndMotorLag) {
   TypeParam law;
   char what[64];
-  std::snprintf(what, sizeof what, "%s, its defaults, table inertias", TypeParam::name_P());
+  ASSERT_LT(std::snprintf(what, sizeof what, "%s, its defaults, table inertias", TypeParam::name_P()),
+            (int)sizeof what);
   expect_returns_to_trim(law, what, 2.0, 0.5 * kDeg, 8.0);
 }
 

@@ -193,9 +193,8 @@ TEST(FirmwareApp, TheChirpRunsOnChannelFiveAndStopsWithIt) {
 std::string nmea(const std::string& body) {
   unsigned char sum = 0;
   for (char c : body) sum ^= (unsigned char)c;
-  char tail[8];
-  std::snprintf(tail, sizeof tail, "*%02X\r\n", sum);
-  return "$" + body + tail;
+  const char* hex = "0123456789ABCDEF";
+  return "$" + body + "*" + hex[sum >> 4] + hex[sum & 0x0F] + "\r\n";
 }
 
 TEST(FirmwareApp, GpsSentencesOnUsart2GiveAFixAndAPosition) {
@@ -203,7 +202,7 @@ TEST(FirmwareApp, GpsSentencesOnUsart2GiveAFixAndAPosition) {
   f.power_up();
   for (int s = 0; s < 5; ++s) {
     char t[16];
-    std::snprintf(t, sizeof t, "1200%02d.000", s);
+    ASSERT_LT(std::snprintf(t, sizeof t, "1200%02d.000", s), (int)sizeof t);
     f.gps_wire += nmea(std::string("GPGGA,") + t + ",3720.1000,N,12152.8000,W,1,08,1.1,25.0,M,-30.0,M,,");
     f.gps_wire += nmea(std::string("GPRMC,") + t + ",A,3720.1000,N,12152.8000,W,0.0,0.0,131226,,,A");
     f.run_s(1.0);

@@ -183,7 +183,7 @@ TEST(FirmwareLog, ChirpFlightLogIdentifiesTheRollResponse) {
   ASSERT_GT(t_last - t_first, 70.0);
   const std::string json = dir + "/roll.json";
   char window[96];
-  std::snprintf(window, sizeof window, " --t0 %.2f --t1 %.2f", t_first, t_last);
+  ASSERT_LT(std::snprintf(window, sizeof window, " --t0 %.2f --t1 %.2f", t_first, t_last), (int)sizeof window);
   int rc = test_support::run(std::string(QUAD_SYSID_BIN) + " fit --csv " + csv +
                                  " --input roll_sp_rad --output roll_rad --time t_s" + window +
                                  " --num 0 --den 2 --delay --wmin 0.7 --wmax 12 --json " + json,

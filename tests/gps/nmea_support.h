@@ -20,18 +20,20 @@ inline uint8_t xor_of(const std::string& body) {
   return x;
 }
 
+// Two upper-case hex digits, as NMEA writes a checksum.
+inline std::string hex2(uint8_t v) {
+  const char* digits = "0123456789ABCDEF";
+  return {digits[v >> 4], digits[v & 0x0F]};
+}
+
 // "$" body "*hh" CR LF with the correct checksum.
 inline std::string sentence(const std::string& body, const char* line_end = "\r\n") {
-  char tail[8];
-  snprintf(tail, sizeof(tail), "*%02X", xor_of(body));
-  return "$" + body + tail + line_end;
+  return "$" + body + "*" + hex2(xor_of(body)) + line_end;
 }
 
 // The same with a checksum off by one.
 inline std::string bad_sentence(const std::string& body) {
-  char tail[8];
-  snprintf(tail, sizeof(tail), "*%02X\r\n", (uint8_t)(xor_of(body) ^ 1u));
-  return "$" + body + tail;
+  return "$" + body + "*" + hex2((uint8_t)(xor_of(body) ^ 1u)) + "\r\n";
 }
 
 // Feeds every byte; returns how many sentences encode() reported complete.
