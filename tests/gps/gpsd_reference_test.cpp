@@ -34,8 +34,9 @@ std::string type_of(const std::string& line) {  // "$GPRMC,..." -> "RMC"
 
 std::string iso_time(const gps::NmeaParser& p) {
   char buf[40];
-  snprintf(buf, sizeof(buf), "%04u-%02u-%02uT%02u:%02u:%02u.%03uZ", p.date().year, p.date().month, p.date().day,
-           p.time().hour, p.time().minute, p.time().second, p.time().millisecond);
+  const int length = snprintf(buf, sizeof(buf), "%04u-%02u-%02uT%02u:%02u:%02u.%03uZ", p.date().year, p.date().month,
+                              p.date().day, p.time().hour, p.time().minute, p.time().second, p.time().millisecond);
+  EXPECT_TRUE(length > 0 && length < (int)sizeof(buf));
   return buf;
 }
 
@@ -70,7 +71,11 @@ Tally compare_with_gpsd(const std::string& name) {
       continue;
     }
     if (line[0] != '{') continue;
-    const std::string where = name + ".chk:" + std::to_string(line_no) + " after " + last;
+    std::string where = name;
+    where += ".chk:";
+    where += std::to_string(line_no);
+    where += " after ";
+    where += last;
     nlohmann::json j = nlohmann::json::parse(line);
     const std::string type = type_of(last);
     if (j["class"] == "TPV") {

@@ -161,8 +161,9 @@ TEST(NmeaParser, LineNoiseInsideASentenceDropsIt) {
 
 TEST(NmeaParser, GarbageBetweenSentencesIsIgnored) {
   NmeaParser p;
-  std::string garbage = "\xff\x00\x13 hello *12\r\n,,,*\n";
-  garbage.push_back('\0');
+  // All of it, NUL included (built from a char* it would end at the NUL).
+  const char bytes[] = "\xff\x00\x13 hello *12\r\n,,,*\n";
+  std::string garbage(bytes, sizeof bytes);  // and the terminating NUL as one more byte
   EXPECT_EQ(feed(p, garbage + sentence(kGga) + garbage + sentence(kRmc)), 2);
   EXPECT_EQ(p.counters().failed_checksum, 0u);
   EXPECT_EQ(p.counters().torn, 0u);
