@@ -296,9 +296,10 @@ std::string BoardMode::compare_flash(const std::string& hex_path, uint32_t* imag
     for (size_t k = 0; k < c.bytes.size() && why.empty(); ++k) {
       uint8_t have = flash()[c.address + k];
       if (have != c.bytes[k]) {
+        // Three hex figures in a fixed text: 50 characters.
         char line[96];
-        std::snprintf(line, sizeof line, "flash byte 0x%05X is 0x%02X, the image has 0x%02X", (unsigned)(c.address + k),
-                      have, c.bytes[k]);
+        (void)std::snprintf(line, sizeof line, "flash byte 0x%05X is 0x%02X, the image has 0x%02X",
+                            (unsigned)(c.address + k), have, c.bytes[k]);
         why = line;
       }
     }

@@ -23,13 +23,14 @@ constexpr size_t kSniffBytes = 8 * 1024;
 std::string reason(int err) { return std::strerror(err); }
 
 std::string size_text(uint64_t n) {
+  // One size figure: < 48 bytes.
   char buf[48];
   if (n >= (1u << 20)) {
-    std::snprintf(buf, sizeof buf, "%.0f MiB", (double)n / (1u << 20));
+    (void)std::snprintf(buf, sizeof buf, "%.0f MiB", (double)n / (1u << 20));
   } else if (n >= 10 * 1024) {
-    std::snprintf(buf, sizeof buf, "%.0f KiB", (double)n / 1024);
+    (void)std::snprintf(buf, sizeof buf, "%.0f KiB", (double)n / 1024);
   } else {
-    std::snprintf(buf, sizeof buf, "%llu bytes", (unsigned long long)n);
+    (void)std::snprintf(buf, sizeof buf, "%llu bytes", (unsigned long long)n);
   }
   return buf;
 }
@@ -123,8 +124,9 @@ std::string excerpt(const std::string& text, size_t max_chars) {
     if (c >= 0x20 && c < 0x7f && c != '\'') {
       out.push_back((char)c);
     } else {
+      // "\\xhh": 4 characters.
       char esc[8];
-      std::snprintf(esc, sizeof esc, "\\x%02x", c);
+      (void)std::snprintf(esc, sizeof esc, "\\x%02x", c);
       out += esc;
     }
   }
@@ -172,8 +174,9 @@ bool parse(CLI::App& app, int argc, char** argv, const std::string& tool, int* e
 namespace {
 
 std::string number_text(double v) {
+  // One number in %g: at most 13 characters.
   char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
+  (void)std::snprintf(buf, sizeof buf, "%g", v);
   return buf;
 }
 

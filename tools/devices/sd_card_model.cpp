@@ -38,23 +38,29 @@ SdCard::SdCard(const std::string& image_path, const Config& config) : config_(co
   if (!file_) throw std::runtime_error("sd card model: cannot open " + image_path);
   // Unbuffered: commit() writes each block through at once, and a failed write leaves nothing
   // behind in a buffer to land later at another offset.
-  std::setvbuf(file_, nullptr, _IONBF, 0);
-  std::fseek(file_, 0, SEEK_END);
-  long size = std::ftell(file_);
+  if (std::setvbuf(file_, nullptr, _IONBF, 0) != 0) {
+    close_image();
+    throw std::runtime_error("sd card model: cannot open " + image_path + " unbuffered");
+  }
+  const long size = std::fseek(file_, 0, SEEK_END) == 0 ? std::ftell(file_) : -1;
   if (size <= 0 || size % kBlockBytes) {
-    std::fclose(file_);
+    close_image();
     throw std::runtime_error("sd card model: " + image_path + " is not a whole number of 512-byte blocks");
   }
   image_.resize((size_t)size);
-  std::fseek(file_, 0, SEEK_SET);
-  if (std::fread(image_.data(), 1, image_.size(), file_) != image_.size()) {
-    std::fclose(file_);
+  if (std::fseek(file_, 0, SEEK_SET) != 0 || std::fread(image_.data(), 1, image_.size(), file_) != image_.size()) {
+    close_image();
     throw std::runtime_error("sd card model: cannot read " + image_path);
   }
 }
 
-SdCard::~SdCard() {
-  if (file_) std::fclose(file_);
+SdCard::~SdCard() { close_image(); }
+
+void SdCard::close_image() {
+  // Every block went through (and was checked) in commit(): a close that fails loses nothing
+  // more, but says so if nothing else did.
+  if (file_ && std::fclose(file_) != 0 && image_error_.empty()) image_error_ = "cannot close " + image_path_;
+  file_ = nullptr;
 }
 
 void SdCard::commit(uint32_t block, const uint8_t* data) {

@@ -96,6 +96,7 @@ class SdCard : public hal::fake::SpiDevice {
   bool address_to_block(uint32_t arg, uint32_t& block);
   void finish_busy();
   void commit(uint32_t block, const uint8_t* data);
+  void close_image();
   void lose_state();
 
   Config config_;

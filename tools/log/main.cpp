@@ -71,13 +71,14 @@ std::vector<int> pick_columns(const quadlog::RecordType& t, const std::vector<st
 }
 
 std::string number(double v, const quadlog::Column& c) {
+  // One number: an integer raw value (< 2^32), a time in s with 6 decimals or 7 digits: < 32 bytes.
   char b[32];
   if (c.scale == 1.0 && c.storage != 'f') {
-    std::snprintf(b, sizeof b, "%.0f", v);
+    (void)std::snprintf(b, sizeof b, "%.0f", v);
   } else if (c.name == "t_s") {
-    std::snprintf(b, sizeof b, "%.6f", v);
+    (void)std::snprintf(b, sizeof b, "%.6f", v);
   } else {
-    std::snprintf(b, sizeof b, "%.7g", v);
+    (void)std::snprintf(b, sizeof b, "%.7g", v);
   }
   return b;
 }
@@ -238,7 +239,7 @@ int cmd_extract(const std::string& image, const std::string& dir, bool all) {
   }
   if (n == 0) throw Failure(image + ": no LOGnnnnn.BIN files in the root directory");
   outputs.commit();
-  fputs(listing.c_str(), stdout);
+  (void)fputs(listing.c_str(), stdout);  // the files are written; this only lists them, as printf would
   return 0;
 }
 

@@ -72,7 +72,7 @@ bool design_attitude_lqr(const Eigen::MatrixXd& a12, const Eigen::MatrixXd& b12,
 std::string state_feedback_header(const Eigen::MatrixXd& k, double design_dt_s, const std::string& source,
                                   const std::string& comment) {
   std::ostringstream h;
-  char buf[64];
+  char buf[64];  // one number in %.9g at a time: at most 16 characters
   // The licence line first (tools/license-headers); the layout below is the generator's, which
   // tools/format leaves alone (clang-format off) so a regenerated file passes the format check.
   h << "// SPDX-License-Identifier: BSD-3-Clause\n"
@@ -95,7 +95,7 @@ std::string state_feedback_header(const Eigen::MatrixXd& k, double design_dt_s, 
   h << "// clang-format off\n#pragma once\n\n#include <stdint.h>\n\n#include \"hal/progmem.h\"\n\n"
        "namespace control {\nnamespace sf_gains {\n\n"
        "constexpr uint8_t kFormatVersion = 1;\nconstexpr uint8_t kStates = 6;\nconstexpr uint8_t kInputs = 3;\n";
-  std::snprintf(buf, sizeof buf, "%.9g", design_dt_s);
+  (void)std::snprintf(buf, sizeof buf, "%.9g", design_dt_s);
   std::string dt = buf;
   if (dt.find('.') == std::string::npos && dt.find('e') == std::string::npos) dt += ".0";
   h << "constexpr float kDesignSampleTime_s = " << dt << "f;\n\n"
@@ -108,7 +108,7 @@ std::string state_feedback_header(const Eigen::MatrixXd& k, double design_dt_s, 
     for (int j = 0; j < 6; ++j) {
       double v = k(i, j);
       if (std::fabs(v) < 1e-12) v = 0;  // no "-0" or 1e-17 noise from the solver
-      std::snprintf(buf, sizeof buf, "%.9g", v + 0.0);
+      (void)std::snprintf(buf, sizeof buf, "%.9g", v + 0.0);
       std::string s = buf;
       if (s.find('.') == std::string::npos && s.find('e') == std::string::npos) s += ".0";
       h << s << "f" << (j < 5 ? ", " : "");

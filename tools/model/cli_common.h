@@ -82,8 +82,9 @@ struct Out {
 };
 
 inline std::string fmt(const char* f, double v) {
+  // One number in the caller's format (%.3g, %8.4f, ...): < 64 bytes.
   char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
+  (void)std::snprintf(buf, sizeof buf, f, v);
   return buf;
 }
 

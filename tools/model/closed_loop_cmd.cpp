@@ -132,10 +132,11 @@ std::string modes_text(const LawLinear& r) {
   std::ostringstream o;
   o << "    |z|      z                    s [1/s]              wn [rad/s] zeta   mode\n";
   for (const Mode& m : r.modes) {
+    // Seven numbers in fixed widths and a short damping note: < 120 characters.
     char line[200];
-    std::snprintf(line, sizeof line, "    %.5f  %8.5f %+8.5fi   %9.3f %+9.3fi   %8.3f  %5.2f  %s\n", std::abs(m.z),
-                  m.z.real(), m.z.imag() + 0.0, std::isfinite(m.s.real()) ? m.s.real() : -999.0, m.s.imag() + 0.0,
-                  std::isfinite(m.wn) ? m.wn : 999.0, m.zeta, m.group.c_str());
+    (void)std::snprintf(line, sizeof line, "    %.5f  %8.5f %+8.5fi   %9.3f %+9.3fi   %8.3f  %5.2f  %s\n",
+                        std::abs(m.z), m.z.real(), m.z.imag() + 0.0, std::isfinite(m.s.real()) ? m.s.real() : -999.0,
+                        m.s.imag() + 0.0, std::isfinite(m.wn) ? m.wn : 999.0, m.zeta, m.group.c_str());
     o << line;
   }
   return o.str();
@@ -226,10 +227,11 @@ void print_run(std::ostringstream& o, const LawRun& r) {
     << "; slowest attitude time constant " << fmt("%.3f", r.linear.slowest_attitude_s) << " s\n"
     << "nonlinear model, settling = last time beyond 5 % / 2 % of the peak deviation:\n";
   for (const Flight& f : r.flights) {
+    // A law or case name (< 26 characters, padded), a unit and five numbers: < 140 characters.
     char line[240];
-    std::snprintf(line, sizeof line, "  %-26s peak %7.2f %-5s at %.2f s, settles %s / %s, end %.3f\n", f.name.c_str(),
-                  f.f5.peak, f.name.find("rate") != std::string::npos ? "deg/s" : "deg", f.f5.t_peak_s,
-                  settle_text(f.f5).c_str(), settle_text(f.f2).c_str(), f.y.back());
+    (void)std::snprintf(line, sizeof line, "  %-26s peak %7.2f %-5s at %.2f s, settles %s / %s, end %.3f\n",
+                        f.name.c_str(), f.f5.peak, f.name.find("rate") != std::string::npos ? "deg/s" : "deg",
+                        f.f5.t_peak_s, settle_text(f.f5).c_str(), settle_text(f.f2).c_str(), f.y.back());
     o << line;
   }
 }

@@ -260,23 +260,26 @@ std::vector<std::string> state_labels() { return {"u", "v", "w", "p", "q", "r", 
 std::string format_matrix(const MatrixXd& m, const std::vector<std::string>& row_labels,
                           const std::vector<std::string>& col_labels, int width, int precision) {
   std::ostringstream out;
+  // Table cells: a label or a number in `width` columns (callers pass 8..16); a longer label is
+  // cut, which only narrows the printed table.
   char buf[64];
-  std::snprintf(buf, sizeof buf, "%8s", "");
+  (void)std::snprintf(buf, sizeof buf, "%8s", "");
   out << buf;
   for (int j = 0; j < m.cols(); ++j) {
-    std::snprintf(buf, sizeof buf, "%*s", width, j < static_cast<int>(col_labels.size()) ? col_labels[j].c_str() : "");
+    (void)std::snprintf(buf, sizeof buf, "%*s", width,
+                        j < static_cast<int>(col_labels.size()) ? col_labels[j].c_str() : "");
     out << buf;
   }
   out << '\n';
   for (int i = 0; i < m.rows(); ++i) {
-    std::snprintf(buf, sizeof buf, "%8s", i < static_cast<int>(row_labels.size()) ? row_labels[i].c_str() : "");
+    (void)std::snprintf(buf, sizeof buf, "%8s", i < static_cast<int>(row_labels.size()) ? row_labels[i].c_str() : "");
     out << buf;
     for (int j = 0; j < m.cols(); ++j) {
       const double v = m(i, j);
       if (v == 0) {
-        std::snprintf(buf, sizeof buf, "%*s", width, "0");
+        (void)std::snprintf(buf, sizeof buf, "%*s", width, "0");
       } else {
-        std::snprintf(buf, sizeof buf, "%*.*g", width, precision, v);
+        (void)std::snprintf(buf, sizeof buf, "%*.*g", width, precision, v);
       }
       out << buf;
     }

@@ -44,8 +44,9 @@ void cmd_params(const Common& c) {
   o.text << "parameters: " << origin << "\n";
   json keys = json::object();
   for (const auto& kv : model::param_entries(p)) {
+    // A parameter name and its value as printed by the tool (< 40 characters each).
     char line[160];
-    std::snprintf(line, sizeof line, "  %-24s = %s\n", kv.first.c_str(), kv.second.c_str());
+    (void)std::snprintf(line, sizeof line, "  %-24s = %s\n", kv.first.c_str(), kv.second.c_str());
     o.text << line;
     keys[kv.first] = kv.second;
   }
@@ -163,9 +164,10 @@ void cmd_compare(const Common& c) {
          << diffs.size() << " entries differ (|ours - paper| > 1e-3 max(1, |paper|)):\n";
   json list = json::array();
   for (const auto& d : diffs) {
+    // Matrix and state names of the paper (a few characters) and two numbers.
     char head[128];
-    std::snprintf(head, sizeof head, "  %s(%s,%s): paper %g, ours %.6g\n", d.matrix.c_str(), d.row_label.c_str(),
-                  d.col_label.c_str(), d.paper + 0.0, d.ours + 0.0);  // + 0.0: no "-0"
+    (void)std::snprintf(head, sizeof head, "  %s(%s,%s): paper %g, ours %.6g\n", d.matrix.c_str(), d.row_label.c_str(),
+                        d.col_label.c_str(), d.paper + 0.0, d.ours + 0.0);  // + 0.0: no "-0"
     o.text << head << "      " << d.reason << "\n";
     list.push_back({{"matrix", d.matrix},
                     {"row", d.row_label},

@@ -8,8 +8,9 @@ namespace model {
 namespace {
 
 std::string num(double v, int precision = 4) {
+  // One number with at most 17 significant digits: < 48 bytes.
   char buf[48];
-  std::snprintf(buf, sizeof buf, "%.*g", precision, v);
+  (void)std::snprintf(buf, sizeof buf, "%.*g", precision, v);
   return buf;
 }
 

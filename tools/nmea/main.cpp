@@ -74,12 +74,13 @@ nlohmann::ordered_json describe(const gps::NmeaParser& p) {
   put("mode", gps::kFixMode, (int)p.fix_mode());
   put("variation_deg", gps::kVariation, p.variation_cdeg() / 100.0);
   if (p.last_sentence() == gps::Sentence::kGns) j["modes"] = p.constellation_modes();
+  // A date or a time of day from the parser's bounded fields: 12 characters.
   char buf[32];
   const gps::UtcDate d = p.date();
-  snprintf(buf, sizeof(buf), "%04u-%02u-%02u", d.year, d.month, d.day);
+  (void)snprintf(buf, sizeof(buf), "%04u-%02u-%02u", d.year, d.month, d.day);
   put("date", gps::kDate, std::string(buf));
   const gps::UtcTime t = p.time();
-  snprintf(buf, sizeof(buf), "%02u:%02u:%02u.%03u", t.hour, t.minute, t.second, t.millisecond);
+  (void)snprintf(buf, sizeof(buf), "%02u:%02u:%02u.%03u", t.hour, t.minute, t.second, t.millisecond);
   put("utc", gps::kTime, std::string(buf));
   return j;
 }

@@ -40,6 +40,8 @@ bool render_png(const std::string& png_path, const Figure& figure, std::string* 
   const std::string base = png_path + ".tmp" + std::to_string(getpid());
   const std::string data_path = base + ".dat";
   const std::string script_path = base + ".gp";
+  // The two scratch files are removed on every way out; a removal that fails leaves a stray
+  // .tmp file, never a wrong figure, so its result is not needed.
 
   std::ofstream data(data_path);
   if (!data) return fail(error, "plot: cannot write " + data_path);
@@ -47,13 +49,13 @@ bool render_png(const std::string& png_path, const Figure& figure, std::string* 
   for (const Panel& p : figure.panels) {
     for (const Series& s : p.series) {
       if (s.x.empty() || s.x.size() != s.y.size()) {
-        std::remove(data_path.c_str());
+        (void)std::remove(data_path.c_str());
         return fail(error, "plot: series '" + s.title + "' has " + std::to_string(s.x.size()) + " x and " +
                                std::to_string(s.y.size()) + " y values");
       }
       for (size_t i = 0; i < s.x.size(); ++i) {
         if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) {
-          std::remove(data_path.c_str());
+          (void)std::remove(data_path.c_str());
           return fail(error, "plot: series '" + s.title + "' has a non-finite value at point " + std::to_string(i));
         }
         data << s.x[i] << ' ' << s.y[i] << '\n';
@@ -105,17 +107,19 @@ bool render_png(const std::string& png_path, const Figure& figure, std::string* 
 
   const std::string cmd = gnuplot_binary() + " " + quote(script_path) + " 2>&1";
   std::string output;
+  // NOLINTNEXTLINE(cert-env33-c): the shell gives gnuplot's 2>&1; the command is our gnuplot and
+  // our own scratch path, quoted by quote().
   FILE* pipe = popen(cmd.c_str(), "r");
   if (!pipe) {
-    std::remove(data_path.c_str());
-    std::remove(script_path.c_str());
+    (void)std::remove(data_path.c_str());
+    (void)std::remove(script_path.c_str());
     return fail(error, "plot: cannot run " + gnuplot_binary());
   }
   char buf[256];
   while (fgets(buf, sizeof buf, pipe)) output += buf;
   int status = pclose(pipe);
-  std::remove(data_path.c_str());
-  std::remove(script_path.c_str());
+  (void)std::remove(data_path.c_str());
+  (void)std::remove(script_path.c_str());
   if (status != 0) {
     std::string first_line = output.substr(0, output.find('\n'));
     if (WIFEXITED(status) && WEXITSTATUS(status) == 127) first_line = "gnuplot not found";

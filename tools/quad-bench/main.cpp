@@ -182,8 +182,9 @@ int main(int argc, char** argv) try {
     std::string calls;
     nlohmann::json calls_json = nlohmann::json::object();
     for (const auto& kv : spans[i].calls) {
+      // A call's name (a benchmark case name, < 40 characters) and a count.
       char buf[96];
-      std::snprintf(buf, sizeof buf, "%s%s %.1f", calls.empty() ? "" : ", ", kv.first.c_str(), kv.second / reps);
+      (void)std::snprintf(buf, sizeof buf, "%s%s %.1f", calls.empty() ? "" : ", ", kv.first.c_str(), kv.second / reps);
       calls += buf;
       calls_json[kv.first] = kv.second / reps;
     }

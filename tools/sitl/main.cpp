@@ -86,24 +86,31 @@ int run_board(const std::string& link, double seconds, std::FILE* console) {
   std::string error;
   auto board = avrsim::BoardMode::start(o, &error);
   if (!board) return cli_io::fail("quad-sitl", cli_io::kBadInput, "board mode: " + error);
-  std::fprintf(stderr,
-               "quad-sitl: a Mega 2560 (real stk500v2 bootloader) on %s; flash it with\n"
-               "  cmake --preset avr -DQUAD_FLASH_PORT=%s && cmake --build --preset avr --target flash\n"
-               "then e.g. screen %s 115200; Ctrl-C ends\n",
-               board->port().c_str(), board->port().c_str(), board->port().c_str());
-  std::signal(SIGINT, on_interrupt);
-  std::signal(SIGTERM, on_interrupt);
+  // Diagnostics on stderr: one that cannot be written has nowhere else to go.
+  (void)std::fprintf(stderr,
+                     "quad-sitl: a Mega 2560 (real stk500v2 bootloader) on %s; flash it with\n"
+                     "  cmake --preset avr -DQUAD_FLASH_PORT=%s && cmake --build --preset avr --target flash\n"
+                     "then e.g. screen %s 115200; Ctrl-C ends\n",
+                     board->port().c_str(), board->port().c_str(), board->port().c_str());
+  // SIGINT and SIGTERM with a plain handler cannot be refused (SIG_ERR is for invalid signals).
+  (void)std::signal(SIGINT, on_interrupt);
+  (void)std::signal(SIGTERM, on_interrupt);
+  bool console_lost = false;
   const double timeout_s = seconds > 0 ? seconds : 1e9;
   avrsim::BoardMode::Stop stop = board->run(
       [&] {
         std::string out = board->take_usart0();
-        if (console && !out.empty()) std::fwrite(out.data(), 1, out.size(), console), std::fflush(console);
+        if (console && !out.empty() &&
+            (std::fwrite(out.data(), 1, out.size(), console) != out.size() || std::fflush(console) != 0)) {
+          console_lost = true;
+        }
         return g_interrupted != 0;
       },
       timeout_s);
   if (stop == avrsim::BoardMode::Stop::kCrashed) {
     return cli_io::fail("quad-sitl", 1, "board mode: the simulated chip crashed");
   }
+  if (console_lost) return cli_io::fail("quad-sitl", 1, "cannot write the console copy");
   return 0;
 }
 
@@ -112,10 +119,11 @@ std::string track_csv(const sitl::Simulation& sim) {
   std::string out = "t_s,north_m,east_m,alt_m,gps_north_m,gps_east_m,fw_north_m,fw_east_m\n";
   char b[64];
   auto put = [&](double v, const char* sep) {
+    // 64 bytes hold any finite double with 3 decimals up to 1e50; positions are metres.
     if (std::isfinite(v)) {
-      std::snprintf(b, sizeof b, "%.3f%s", v, sep);
+      (void)std::snprintf(b, sizeof b, "%.3f%s", v, sep);
     } else {
-      std::snprintf(b, sizeof b, "%s", sep);
+      (void)std::snprintf(b, sizeof b, "%s", sep);
     }
     out += b;
   };
@@ -192,7 +200,8 @@ int main(int argc, char** argv) {
                                          : std::fopen(console_path.c_str(), "wb");
     if (!console_path.empty() && !f) return cli_io::fail("quad-sitl", 1, "cannot write " + console_path);
     const int rc = run_board(board_link, duration, f);
-    if (f && f != stdout) std::fclose(f);
+    if (f && f != stdout && std::fclose(f) != 0 && rc == 0)
+      return cli_io::fail("quad-sitl", 1, "cannot write " + console_path);
     return rc;
   }
   if (scenario_path.empty()) {
@@ -223,7 +232,7 @@ int main(int argc, char** argv) {
     if (error == "cannot open " + opt.elf)
       error += " (build the image: cmake --preset avr && cmake --build --preset avr)";
     std::cerr << "quad-sitl: " << error << "\n";
-    if (console_file) std::fclose(console_file);
+    if (console_file) (void)std::fclose(console_file);  // failing anyway, with the reason above
     return error.find("cannot open") == 0 || error.find("is not") != std::string::npos ? 2 : 1;
   }
   // The card is the logger's bus-level model (tools/devices), the same one the host tests use;
@@ -235,14 +244,20 @@ int main(int argc, char** argv) {
       card = std::make_unique<devices::SdCard>(sd_path);
     } catch (const std::exception& e) {
       std::cerr << "quad-sitl: --sd " << sd_path << ": " << e.what() << "\n";
-      if (console_file) std::fclose(console_file);
+      if (console_file) (void)std::fclose(console_file);  // failing anyway, with the reason above
       return 1;
     }
     card_ref = std::make_unique<avrsim::SpiSlaveRef<devices::SdCard>>(*card);
     sim->attach_spi(card_ref.get());
   }
   const bool ran = sim->run(&error);
-  if (console_file) std::fclose(console_file);
+  // The console copy is an output: one that did not reach its file fails the run (below).
+  // (Simulation writes it without checking each write: the error stays in ferror() until here.)
+  bool console_lost = false;
+  if (console_file) {
+    console_lost = std::ferror(console_file) != 0;
+    if (std::fclose(console_file) != 0) console_lost = true;
+  }
   const nlohmann::json summary = sim->summary();
   // The summary and the plot are written all-or-nothing (tools/cli_io): a plot that fails leaves
   // no JSON behind either. They are written whether or not the assertions held: the figures are
@@ -259,13 +274,13 @@ int main(int argc, char** argv) {
     return cli_io::fail("quad-sitl", cli_io::kBadInput, e.what());
   }
   for (const auto& a : summary["assertions"]) {
-    std::fprintf(stderr, "quad-sitl: %s line %d: %s %s -> %s\n", opt.scenario.name.c_str(), a["line"].get<int>(),
-                 a["kind"].get<std::string>().c_str(), a["condition"].get<std::string>().c_str(),
-                 a["passed"].get<bool>()
-                     ? "ok"
-                     : ("FAILED (value " + (a.contains("value") ? a["value"].dump() : std::string("-")) + " at " +
-                        a["t_s"].dump() + " s)")
-                           .c_str());
+    (void)std::fprintf(stderr, "quad-sitl: %s line %d: %s %s -> %s\n", opt.scenario.name.c_str(), a["line"].get<int>(),
+                       a["kind"].get<std::string>().c_str(), a["condition"].get<std::string>().c_str(),
+                       a["passed"].get<bool>()
+                           ? "ok"
+                           : ("FAILED (value " + (a.contains("value") ? a["value"].dump() : std::string("-")) + " at " +
+                              a["t_s"].dump() + " s)")
+                                 .c_str());
   }
   if (bench) {
     const double rtf = sim->simulated_seconds() / std::max(1e-9, sim->wall_seconds());
@@ -320,6 +335,7 @@ int main(int argc, char** argv) {
     std::cerr << "quad-sitl: --sd " << card->image_error() << "\n";
     return 1;
   }
+  if (console_lost) return cli_io::fail("quad-sitl", 1, "cannot write the console copy " + console_path);
   const int failed = sim->failed_assertions();
   if (failed) {
     std::cerr << "quad-sitl: " << opt.scenario.name << ": " << failed << " assertion(s) failed\n";

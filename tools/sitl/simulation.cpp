@@ -511,15 +511,16 @@ struct Simulation::Impl {
   void progress_line(double t) {
     const std::string what =
         "phase=" + phase + " state=" + (status.state.empty() ? "?" : status.state) + (status.script ? " script" : "");
+    // Progress on stderr: a line that cannot be written has nowhere else to go.
     if (progress_tty) {
-      std::fprintf(stderr, "\rquad-sitl: %s t=%.0f/%.0f s %s\033[K", opt.scenario.name.c_str(), t,
-                   opt.scenario.duration_s, what.c_str());
-      std::fflush(stderr);
+      (void)std::fprintf(stderr, "\rquad-sitl: %s t=%.0f/%.0f s %s\033[K", opt.scenario.name.c_str(), t,
+                         opt.scenario.duration_s, what.c_str());
+      (void)std::fflush(stderr);
       return;
     }
     if (what == progress_shown && t - progress_shown_s < 10 - 1e-6) return;
-    std::fprintf(stderr, "quad-sitl: %s t=%.0f/%.0f s %s\n", opt.scenario.name.c_str(), t, opt.scenario.duration_s,
-                 what.c_str());
+    (void)std::fprintf(stderr, "quad-sitl: %s t=%.0f/%.0f s %s\n", opt.scenario.name.c_str(), t,
+                       opt.scenario.duration_s, what.c_str());
     progress_shown = what;
     progress_shown_s = t;
   }
@@ -645,7 +646,8 @@ struct Simulation::Impl {
   void read_console() {
     std::string out = board->take_uart_output(0);
     if (out.empty()) return;
-    if (opt.console) std::fwrite(out.data(), 1, out.size(), opt.console);
+    // A failed write stays in ferror(opt.console); its owner checks that when it closes it.
+    if (opt.console) (void)std::fwrite(out.data(), 1, out.size(), opt.console);
     console += out;
     for (char ch : out) {
       if (ch == '\r') continue;
@@ -964,15 +966,16 @@ struct Simulation::Impl {
     set_battery(battery_v);
     const uint8_t mcusr = avr->data[kMcusr];
     char b[64];
-    std::snprintf(b, sizeof b, "chip reset (MCUSR 0x%02X)", mcusr);
+    (void)std::snprintf(b, sizeof b, "chip reset (MCUSR 0x%02X)", mcusr);  // 27 characters
     log_event(b);
     arm_all();
   }
 
   static void quiet_logger(avr_t*, const int level, const char* format, va_list ap) {
     if (level <= LOG_ERROR) {
-      std::fputs("quad-sitl: simavr: ", stderr);
-      std::vfprintf(stderr, format, ap);
+      // Diagnostics on stderr: one that cannot be written has nowhere else to go.
+      (void)std::fputs("quad-sitl: simavr: ", stderr);
+      (void)std::vfprintf(stderr, format, ap);
     }
   }
 
@@ -1082,7 +1085,7 @@ struct Simulation::Impl {
         return false;
       }
       avr->state = cpu_Stopped;
-      std::fprintf(stderr, "quad-sitl: waiting for avr-gdb on port 1234 (target remote :1234)\n");
+      (void)std::fprintf(stderr, "quad-sitl: waiting for avr-gdb on port 1234 (target remote :1234)\n");
     }
     return true;
   }
@@ -1232,7 +1235,7 @@ bool Simulation::run(std::string* error) {
         if (st == cpu_Crashed) {
           *error = "the image crashed at pc 0x" + [&] {
             char b[16];
-            std::snprintf(b, sizeof b, "%05X", (unsigned)avr->pc);
+            (void)std::snprintf(b, sizeof b, "%05X", (unsigned)avr->pc);  // 5 of 16: a 17-bit pc
             return std::string(b);
           }();
           ok = false;
@@ -1253,7 +1256,7 @@ bool Simulation::run(std::string* error) {
   }
   s.read_console();
   s.check_assertions(true);
-  if (s.opt.progress && s.progress_tty) std::fputc('\n', stderr);  // end the rewritten line
+  if (s.opt.progress && s.progress_tty) (void)std::fputc('\n', stderr);  // end the rewritten line
   s.stack_high_water = std::max(s.stack_high_water, s.scan_stack());
   s.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   s.cpu_s = (double)(std::clock() - c0) / CLOCKS_PER_SEC;
