@@ -107,8 +107,7 @@ bool render_png(const std::string& png_path, const Figure& figure, std::string* 
 
   const std::string cmd = gnuplot_binary() + " " + quote(script_path) + " 2>&1";
   std::string output;
-  // NOLINTNEXTLINE(cert-env33-c): the shell gives gnuplot's 2>&1; the command is our gnuplot and
-  // our own scratch path, quoted by quote().
+  // NOLINTNEXTLINE(cert-env33-c): the shell is for 2>&1; it runs our gnuplot on our quoted scratch file
   FILE* pipe = popen(cmd.c_str(), "r");
   if (!pipe) {
     (void)std::remove(data_path.c_str());
