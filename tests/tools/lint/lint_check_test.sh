@@ -30,13 +30,19 @@ case "$kind" in
     printf '#include <string.h>\nint differ(const char* a, const char* b) {\n  if (strcmp(a, b)) return 1;\n  return 0;\n}\n' >"$work/bad.cpp"
     printf '#include <string.h>\nint differ(const char* a, const char* b) {\n  if (strcmp(a, b) != 0) return 1;\n  return 0;\n}\n' >"$work/good.cpp"
     printf '[\n' >"$work/compile_commands.json"
+    # As CMake writes it: one key a line, "directory", "command", "file" (tools/tidy reads that).
     for f in bad good; do
-      printf '{"directory": "%s", "file": "%s/%s.cpp", "command": "c++ -std=gnu++14 -c %s.cpp"}%s\n' \
-        "$work" "$work" "$f" "$f" "$([ $f = bad ] && echo ,)" >>"$work/compile_commands.json"
+      printf '{\n  "directory": "%s",\n  "command": "c++ -std=gnu++14 -c %s.cpp",\n  "file": "%s/%s.cpp"\n}%s\n' \
+        "$work" "$f" "$work" "$f" "$([ $f = bad ] && echo ,)" >>"$work/compile_commands.json"
     done
     printf ']\n' >>"$work/compile_commands.json"
+    # --no-cache: clang-tidy itself runs (a replayed result would prove only the cache).
+    expect 1 'bad\.cpp:3:.*\[bugprone-suspicious-string-compare' "$src/tools/tidy" --no-cache -p "$work" "$work/bad.cpp"
+    expect 0 '' "$src/tools/tidy" --no-cache -p "$work" "$work/good.cpp"
+    # The cache: a second run replays the finding without clang-tidy, and still fails.
+    export QUAD_TIDY_CACHE="$work/cache"
     expect 1 'bad\.cpp:3:.*\[bugprone-suspicious-string-compare' "$src/tools/tidy" -p "$work" "$work/bad.cpp"
-    expect 0 '' "$src/tools/tidy" -p "$work" "$work/good.cpp"
+    expect 1 '1 findings in 1 files \(1 replayed from the cache\)' "$src/tools/tidy" -p "$work" "$work/bad.cpp"
     ;;
   license)
     printf 'int twice(int x) { return 2 * x; }\n' >"$work/bad.cpp"
