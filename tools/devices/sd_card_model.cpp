@@ -132,7 +132,7 @@ void SdCard::r1(uint8_t value) {
   out_.push_back(value);
 }
 
-bool SdCard::address_to_block(uint32_t arg, uint32_t& block) {
+bool SdCard::address_to_block(uint32_t arg, uint32_t& block) const {
   if (config_.high_capacity) {
     block = arg;
   } else {
@@ -166,10 +166,8 @@ uint8_t SdCard::exchange(uint8_t mosi) {
       break;
     case Rx::kWriteToken:
       if (busy_ || !out_.empty()) break;
-      if (mosi == 0xFE && !multi_) {
-        rx_ = Rx::kWriteData;
-        data_.clear();
-      } else if (mosi == 0xFC && multi_) {
+      // The data start token: 0xFE for CMD24's single block, 0xFC for each block of CMD25.
+      if ((mosi == 0xFE && !multi_) || (mosi == 0xFC && multi_)) {
         rx_ = Rx::kWriteData;
         data_.clear();
       } else if (mosi == 0xFD && multi_) {

@@ -93,7 +93,7 @@ class SdCard : public hal::fake::SpiDevice {
   void handle_command();
   void r1(uint8_t value);
   uint8_t r1_status() const { return idle_ ? 0x01 : 0x00; }
-  bool address_to_block(uint32_t arg, uint32_t& block);
+  bool address_to_block(uint32_t arg, uint32_t& block) const;
   void finish_busy();
   void commit(uint32_t block, const uint8_t* data);
   void close_image();
