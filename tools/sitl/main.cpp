@@ -142,7 +142,7 @@ std::string track_csv(const sitl::Simulation& sim) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   CLI::App app{"Fly the firmware image in simavr against the quadcopter model, driven by a scenario"};
   app.set_version_flag("--version", QUAD_TOOL_VERSION);
   sitl::Options opt;
@@ -342,4 +342,6 @@ int main(int argc, char** argv) {
     return 1;
   }
   return 0;
+} catch (const std::exception& e) {  // a failure no branch above expected: still one line, exit 1
+  return cli_io::fail("quad-sitl", cli_io::kBadInput, e.what());
 }
