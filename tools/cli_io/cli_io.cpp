@@ -180,7 +180,8 @@ std::string number_text(double v) {
   return buf;
 }
 
-CLI::Validator numeric(const std::string& description, std::function<std::string(double, const std::string&)> check) {
+CLI::Validator numeric(const std::string& description,
+                       const std::function<std::string(double, const std::string&)>& check) {
   return CLI::Validator(
       [check](std::string& text) -> std::string {
         char* end = nullptr;
