@@ -194,9 +194,8 @@ void BoardMode::service_port() {
       // Bytes already sent wait in the pty until the bootloader has set up USART0 (a slice is
       // ample): the programmer's first message may come before the open was seen here.
       return;
-    } else {
-      anchor();
     }
+    anchor();
   }
   if (!port_open_) return;
   bool traffic = (p.revents & POLLIN) || !from_board_.empty();

@@ -62,7 +62,10 @@ std::vector<int> pick_columns(const quadlog::RecordType& t, const std::vector<st
     int i = t.column(n);
     if (i < 0) {
       std::string known;
-      for (const auto& c : t.columns) known += (known.empty() ? "" : ",") + c.name;
+      for (const auto& c : t.columns) {
+        if (!known.empty()) known += ",";
+        known += c.name;
+      }
       throw Failure("no column '" + n + "' in " + t.name + " (columns: " + known + ")");
     }
     idx.push_back(i);
@@ -98,7 +101,7 @@ int cmd_info(const std::string& path) {
     std::vector<double> d;
     for (size_t i = 1; i < rows.size(); ++i) d.push_back(rows[i]->values[t] - rows[i - 1]->values[t]);
     std::vector<double> s = d;
-    std::nth_element(s.begin(), s.begin() + s.size() / 2, s.end());
+    std::nth_element(s.begin(), s.begin() + (std::ptrdiff_t)(s.size() / 2), s.end());
     dt_med = s[s.size() / 2];
     size_t gaps = 0;
     for (double x : d) gaps += x > 1.5 * dt_med;
@@ -245,7 +248,7 @@ int cmd_extract(const std::string& image, const std::string& dir, bool all) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   CLI::App app{
       "Reads the quadcopter's SD card flight log (docs/logging.md). Exit status: 0 done, 1 bad input "
       "(unreadable file, not a log, no FAT16/FAT32 volume, no log on the card), 2 bad arguments.",
@@ -278,4 +281,6 @@ int main(int argc, char** argv) {
     if (*plt) return cmd_plot(log_path, png, columns);
     return cmd_extract(image, dir, all);
   });
+} catch (const std::exception& e) {  // setting up the command line: still one line, exit 1
+  return cli_io::fail("quad-log", cli_io::kBadInput, e.what());
 }

@@ -357,7 +357,7 @@ void cmd_bench(const Common& c, double seconds, int repeats) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   CLI::App app{
       "quad-model: the quadcopter's 6-DOF model, hover trim, linearization against the paper, open- and "
       "closed-loop analysis, LQR gains"};
@@ -474,4 +474,6 @@ int main(int argc, char** argv) {
     else if (pr->parsed()) cli::cmd_predict(common, pr_opt);
     return 0;
   });
+} catch (const std::exception& e) {  // setting up the command line: still one line, exit 1
+  return cli_io::fail("quad-model", cli_io::kBadInput, e.what());
 }
