@@ -3,8 +3,6 @@
 
 namespace devices {
 
-constexpr uint8_t Gy80Board::kAddresses[4];
-
 void Gy80Board::set_specific_force_m_s2(const quad::Vec3f& body) {
   quad::Vec3f c = imu::to_chip(orientation_, body);
   accel.set_specific_force_m_s2(c.x, c.y, c.z);

@@ -86,6 +86,7 @@ class RegisterDevice : public hal::fake::I2cDevice {
   void step_pointer();
 
   uint64_t time_us_ = 0;
+  // NOLINTNEXTLINE(cert-msc51-cpp): a device model repeats exactly (seed_noise() sets another seed)
   std::mt19937 rng_{1};
   std::array<uint32_t, 256> reads_{};
   std::array<uint32_t, 256> writes_{};

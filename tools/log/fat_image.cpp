@@ -67,7 +67,11 @@ FatImage::FatImage(std::vector<uint8_t> bytes) : img_(std::move(bytes)) {
     while (!base.empty() && base.back() == ' ') base.pop_back();
     while (!ext.empty() && ext.back() == ' ') ext.pop_back();
     FatFile f;
-    f.name = ext.empty() ? base : base + "." + ext;
+    f.name = base;
+    if (!ext.empty()) {
+      f.name += ".";
+      f.name += ext;
+    }
     f.size = u32(e + 28);
     f.first_cluster = ((uint32_t)u16(e + 20) << 16 & (fat32_ ? 0xFFFFFFFFu : 0)) | u16(e + 26);
     files_.push_back(f);
@@ -92,7 +96,7 @@ std::vector<uint8_t> FatImage::read(const FatFile& f) const {
     size_t off = cluster_offset(c);
     size_t n = std::min<size_t>(cluster_bytes_, f.size - out.size());
     if (off + n > img_.size()) fail(f.name + ": cluster beyond the image");
-    out.insert(out.end(), img_.begin() + off, img_.begin() + off + n);
+    out.insert(out.end(), img_.begin() + (std::ptrdiff_t)off, img_.begin() + (std::ptrdiff_t)(off + n));
     if (out.size() < f.size) {
       c = next_cluster(c);
       if (c >= eoc) fail(f.name + ": cluster chain shorter than the file size");

@@ -155,6 +155,7 @@ struct Simulation::Impl {
   std::unique_ptr<avrsim::SpiUnit> spi;
   devices::Gy80Board gy80;
   model::Quadcopter quad;
+  // NOLINTNEXTLINE(cert-msc51-cpp): seeded from the scenario in setup(): the same seed flies the same run
   std::mt19937 rng;
   std::normal_distribution<double> gauss{0.0, 1.0};
   GarbageDevice garbage{&rng};
@@ -439,7 +440,8 @@ struct Simulation::Impl {
     return k[tccrb & 7];
   }
   uint16_t reg16(uint16_t lo) const { return (uint16_t)(avr->data[lo] | (avr->data[lo + 1] << 8)); }
-  double decode_esc(uint16_t tccra_addr, uint8_t com1_bit, uint16_t ocr_addr, uint16_t ddr_addr, uint8_t ddr_bit) {
+  double decode_esc(uint16_t tccra_addr, uint8_t com1_bit, uint16_t ocr_addr, uint16_t ddr_addr,
+                    uint8_t ddr_bit) const {
     const uint8_t a = avr->data[tccra_addr], b = avr->data[tccra_addr + 1];
     const bool mode14 = (a & 3) == 2 && ((b >> 3) & 3) == 3;
     const double ps = prescale(b);
@@ -452,7 +454,7 @@ struct Simulation::Impl {
     esc_us[2] = decode_esc(0xA0, 7, 0xA8, 0x101, 3);  // pin 6: OC4A, PH3
     esc_us[3] = decode_esc(0xA0, 5, 0xAA, 0x101, 4);  // pin 7: OC4B, PH4
     const double ps = prescale(avr->data[0x91]);
-    esc_frame_hz = ps ? kFcpu / ((reg16(0x96) + 1.0) * ps) : 0;
+    esc_frame_hz = ps != 0 ? kFcpu / ((reg16(0x96) + 1.0) * ps) : 0;
   }
 
   // ---- battery: pack volts through the divider to ADC0 (millivolts) ----
@@ -659,6 +661,23 @@ struct Simulation::Impl {
       line.clear();
     }
   }
+  // A console figure; a garbled one (torn UART text) is NaN, unknown, never 0.
+  static double number(const std::string& text) {
+    char* end = nullptr;
+    const double v = std::strtod(text.c_str(), &end);
+    return end != text.c_str() && *end == '\0' ? v : NAN;
+  }
+  // "a,b,c": exactly n comma-separated figures.
+  static bool numbers(const std::string& text, double* out, int n) {
+    const char* p = text.c_str();
+    for (int i = 0; i < n; ++i) {
+      char* end = nullptr;
+      out[i] = std::strtod(p, &end);
+      if (end == p || *end != (i + 1 < n ? ',' : '\0')) return false;
+      p = end + 1;
+    }
+    return true;
+  }
   static bool field(const std::string& l, const std::string& key, std::string* v) {
     size_t p = l.find(" " + key + "=");
     if (p == std::string::npos) {
@@ -686,19 +705,19 @@ struct Simulation::Impl {
         if (field(l, "cal", &v)) status.cal = v;
         if (field(l, "imu", &v)) status.imu = (double)std::strtol(v.c_str(), nullptr, 16);
         status.script = l.size() >= 7 && l.compare(l.size() - 7, 7, " script") == 0;
-        double north = NAN, east = NAN;
-        if (field(l, "ne", &v) && std::sscanf(v.c_str(), "%lf,%lf", &north, &east) == 2) {
-          status.fw_north = north;
-          status.fw_east = east;
+        double ne[2] = {NAN, NAN};
+        if (field(l, "ne", &v) && numbers(v, ne, 2)) {
+          status.fw_north = ne[0];
+          status.fw_east = ne[1];
         } else {
           status.fw_north = status.fw_east = NAN;
         }
         if (field(l, "rpy", &v)) {
-          double a = NAN, b = NAN, c = NAN;
-          if (std::sscanf(v.c_str(), "%lf,%lf,%lf", &a, &b, &c) == 3) {
-            status.fw_roll = a;
-            status.fw_pitch = b;
-            status.fw_yaw = c;
+          double rpy[3] = {NAN, NAN, NAN};
+          if (numbers(v, rpy, 3)) {
+            status.fw_roll = rpy[0];
+            status.fw_pitch = rpy[1];
+            status.fw_yaw = rpy[2];
           }
         }
         return;
@@ -706,12 +725,12 @@ struct Simulation::Impl {
     }
     if (l.compare(0, 5, "loop ") == 0) {
       status.last_loop_line = l;
-      if (field(l, "overruns", &v)) status.fw_overruns = std::atof(v.c_str());
-      if (field(l, "missed", &v)) status.fw_missed = std::atof(v.c_str());
-      if (field(l, "failsafes", &v)) status.failsafes = std::atof(v.c_str());
-      if (field(l, "i2c-recoveries", &v)) status.i2c_recoveries = std::atof(v.c_str());
-      if (field(l, "max", &v)) status.fw_loop_max = std::max(status.fw_loop_max, std::atof(v.c_str()));
-      if (field(l, "avg", &v)) status.fw_loop_avg = std::atof(v.c_str());
+      if (field(l, "overruns", &v)) status.fw_overruns = number(v);
+      if (field(l, "missed", &v)) status.fw_missed = number(v);
+      if (field(l, "failsafes", &v)) status.failsafes = number(v);
+      if (field(l, "i2c-recoveries", &v)) status.i2c_recoveries = number(v);
+      if (field(l, "max", &v)) status.fw_loop_max = std::max(status.fw_loop_max, number(v));
+      if (field(l, "avg", &v)) status.fw_loop_avg = number(v);
       return;
     }
     if (l.compare(0, 7, "quadfc ") == 0) log_event("banner: " + l);
@@ -779,7 +798,7 @@ struct Simulation::Impl {
     if (q == "spi_bytes") return num(spi ? (double)spi->stats().bytes : 0);
     return num(NAN);
   }
-  static bool holds(const Condition& c, Value v) {
+  static bool holds(const Condition& c, const Value& v) {
     if (c.op == "contains") return !v.numeric && v.str.find(c.text) != std::string::npos;
     if (!v.numeric) {
       if (v.str.empty()) return false;  // no status line yet: unknown, neither == nor !=
@@ -930,6 +949,7 @@ struct Simulation::Impl {
       }
     }
   }
+  // NOLINTNEXTLINE(readability-make-member-function-const): it writes the simulated chip's RAM
   void paint_stack() {
     if (!heap_start) return;
     for (uint32_t a = heap_start; a <= kRamEnd; ++a) avr->data[a] = kPaint;
