@@ -146,6 +146,7 @@ struct Spread {
 
 }  // namespace
 
+// NOLINTNEXTLINE(cert-msc51-cpp): its rng is default-built here and seeded from the scenario in setup()
 struct Simulation::Impl {
   Options opt;
   std::unique_ptr<avrsim::Board> board;
@@ -155,8 +156,7 @@ struct Simulation::Impl {
   std::unique_ptr<avrsim::SpiUnit> spi;
   devices::Gy80Board gy80;
   model::Quadcopter quad;
-  // NOLINTNEXTLINE(cert-msc51-cpp): seeded from the scenario in setup(): the same seed flies the same run
-  std::mt19937 rng;
+  std::mt19937 rng;  // seeded from the scenario in setup(): the same seed flies the same run
   std::normal_distribution<double> gauss{0.0, 1.0};
   GarbageDevice garbage{&rng};
   std::string sensor_fault[4];  // per Gy80Board::kAddresses: "", "absent", "garbage"
