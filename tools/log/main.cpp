@@ -66,7 +66,14 @@ std::vector<int> pick_columns(const quadlog::RecordType& t, const std::vector<st
         if (!known.empty()) known += ",";
         known += c.name;
       }
-      throw Failure("no column '" + n + "' in " + t.name + " (columns: " + known + ")");
+      std::string why = "no column '";
+      why += n;
+      why += "' in ";
+      why += t.name;
+      why += " (columns: ";
+      why += known;
+      why += ")";
+      throw Failure(why);
     }
     idx.push_back(i);
   }
