@@ -8,6 +8,7 @@
 
 #include "airframe.h"
 #include "altitude.h"
+#include "attitude.h"
 #include "battery.h"
 #include "calibration.h"
 #include "chirp.h"
@@ -193,6 +194,19 @@ inline imu::Config imu_config() {
                                   : imu::Adxl345::Rate::k400Hz;
   c.gyro.rate = kLoopHz <= 200 ? imu::L3g4200d::RateBandwidth::k200Hz_25Hz : imu::L3g4200d::RateBandwidth::k400Hz_25Hz;
   c.mag_every = (uint8_t)(kLoopHz / kMagMaxHz > 0 ? kLoopHz / kMagMaxHz : 1);
+  return c;
+}
+
+// ---- attitude estimator (libs/attitude) --------------------------------------------------------
+// The accelerometer's tilt correction and the compass's heading correction at 25 Hz each, on
+// different steps, at any loop rate: their time constants (1 s, 5 s) make more pointless, and
+// each costs more than the gyro integration it corrects (docs/loop-budget.md).
+constexpr float kTiltCorrectionInterval_s = 0.04f;
+constexpr float kHeadingCorrectionInterval_s = 0.04f;
+inline attitude::Estimator::Config estimator_config() {
+  attitude::Estimator::Config c;
+  c.tilt_interval_s = kTiltCorrectionInterval_s;
+  c.heading_interval_s = kHeadingCorrectionInterval_s;
   return c;
 }
 

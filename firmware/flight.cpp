@@ -223,7 +223,7 @@ calibration::Inputs cal_inputs() {
 void apply_calibration() {
   g.corrector.configure(g.cal);
   g.sticks.configure(calibration::stick_config(g.cal, config::stick_config()));
-  attitude::Estimator::Config est;
+  attitude::Estimator::Config est = config::estimator_config();
   est.heading.declination_rad = g.cal.declination_rad;  // the hard and soft iron: the corrector's
   g.estimator.configure(est);
   // Calibration runs disarmed only: the estimate starts again from the next corrected sample
@@ -484,7 +484,7 @@ void nav_task() {
   // Until the first fix there is nothing to predict (and the rotation costs six sin/cos).
   if (g.kalman.initialized()) {
     quad::Vec3f a = {0, 0, 0};
-    if (g.estimating) a = attitude::earth_acceleration_m_s2(g.estimator.state(), g.sample.accel_m_s2);
+    if (g.estimating) a = g.estimator.earth_acceleration_m_s2(g.sample.accel_m_s2);
     g.kalman.predict(dt_s, a.x, a.y);
   }
   g.estimator.set_earth_acceleration(g.gps_accel.north_m_s2(g.now_ms), g.gps_accel.east_m_s2(g.now_ms),

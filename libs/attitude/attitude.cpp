@@ -52,10 +52,21 @@ float pressure_altitude_m(float pressure_pa, float reference_pa) {
   return 44330.0f * (1.0f - powf(pressure_pa / reference_pa, 1.0f / 5.255f));
 }
 
+void sin_cos(float a, float& s, float& c) {
+  s = sinf(a);
+  const float cc = sqrtf(1.0f - (s * s < 1.0f ? s * s : 1.0f));
+  c = (a > kHalfPi || a < -kHalfPi) ? -cc : cc;
+}
+
 quad::Vec3f earth_acceleration_m_s2(const quad::AttitudeState& a, const quad::Vec3f& f) {
-  const float sr = sinf(a.roll_rad), cr = cosf(a.roll_rad);
-  const float sp = sinf(a.pitch_rad), cp = cosf(a.pitch_rad);
-  const float sy = sinf(a.yaw_rad), cy = cosf(a.yaw_rad);
+  float sr, cr, sp, cp, sy, cy;
+  sin_cos(a.roll_rad, sr, cr);
+  sin_cos(a.pitch_rad, sp, cp);
+  sin_cos(a.yaw_rad, sy, cy);
+  return earth_acceleration_m_s2(sr, cr, sp, cp, sy, cy, f);
+}
+
+quad::Vec3f earth_acceleration_m_s2(float sr, float cr, float sp, float cp, float sy, float cy, const quad::Vec3f& f) {
   // Rows of R = Rz(yaw) Ry(pitch) Rx(roll).
   quad::Vec3f out;
   out.x = cp * cy * f.x + (sr * sp * cy - cr * sy) * f.y + (cr * sp * cy + sr * sy) * f.z;
@@ -164,13 +175,8 @@ void ComplementaryFilter::configure(const ComplementaryConfig& config) {
 void ComplementaryFilter::refresh_trig() const {
   if (trig_valid_) return;
   trig_valid_ = true;
-  // One sinf and one sqrtf per angle instead of sinf and cosf (sqrtf costs a quarter of cosf on
-  // the AVR). Pitch stays within +-90 deg, so its cosine is never negative.
-  sr_ = sinf(roll_);
-  float c = sqrtf(1.0f - (sr_ * sr_ < 1.0f ? sr_ * sr_ : 1.0f));
-  cr_ = (roll_ > kHalfPi || roll_ < -kHalfPi) ? -c : c;
-  sp_ = sinf(pitch_);
-  cp_ = sqrtf(1.0f - (sp_ * sp_ < 1.0f ? sp_ * sp_ : 1.0f));
+  sin_cos(roll_, sr_, cr_);
+  sin_cos(pitch_, sp_, cp_);
 }
 
 void ComplementaryFilter::reset(const quad::Vec3f& accel, float yaw_rad) {
@@ -313,27 +319,41 @@ void Estimator::reset(const quad::ImuSample& s) {
   }
   compass_dt_s_ = 0.0f;
   tilt_skipped_ = false;
+  tilt_wait_s_ = 0.0f;
   state_.roll_rad = filter_.roll_rad();
   state_.pitch_rad = filter_.pitch_rad();
   state_.yaw_rad = filter_.yaw_rad();
 }
+
+namespace {
+// An interval has passed once the summed steps reach it: the sum of float dt's can fall a
+// rounding short of it, which must not cost a whole extra step.
+bool interval_passed(float elapsed_s, float interval_s) { return elapsed_s >= interval_s * 0.999f; }
+}  // namespace
 
 void Estimator::update(const quad::ImuSample& s, uint8_t fresh, float dt_s) {
   quad::Vec3f w = {0.0f, 0.0f, 0.0f};
   if (s.healthy & quad::kSensorGyro) {
     w = {s.gyro_rad_s.x - bias_.x, s.gyro_rad_s.y - bias_.y, s.gyro_rad_s.z - bias_.z};
   }
-  // An unhealthy accelerometer is given as zero: the gate then leaves it out.
+  compass_dt_s_ += dt_s;
+  tilt_wait_s_ += dt_s;
+  const bool compass_now = config_.use_compass && (s.healthy & quad::kSensorMag) && (fresh & quad::kSensorMag) &&
+                           interval_passed(compass_dt_s_, config_.heading_interval_s);
+  const bool tilt_due = interval_passed(tilt_wait_s_, config_.tilt_interval_s);
+  const bool defer = config_.tilt_skips_compass_steps && compass_now && !tilt_skipped_;
+  const bool correct_tilt = tilt_due && !defer;
+  tilt_skipped_ = tilt_due && defer;
+  if (correct_tilt) tilt_wait_s_ = 0.0f;
+  // An unhealthy accelerometer is given as zero: the gate then leaves it out. The craft's own
+  // acceleration is taken out only when the accelerometer is used (six multiplies saved on the
+  // other steps).
   quad::Vec3f f = (s.healthy & quad::kSensorAccel) ? s.accel_m_s2 : quad::Vec3f{0.0f, 0.0f, 0.0f};
-  if ((accel_forward_m_s2_ != 0.0f || accel_right_m_s2_ != 0.0f) && (s.healthy & quad::kSensorAccel)) {
+  if (correct_tilt && (accel_forward_m_s2_ != 0.0f || accel_right_m_s2_ != 0.0f) && (s.healthy & quad::kSensorAccel)) {
     f = remove_acceleration(f, accel_forward_m_s2_, accel_right_m_s2_, filter_.sin_roll(), filter_.cos_roll(),
                             filter_.sin_pitch(), filter_.cos_pitch());
   }
-  const bool compass_now = config_.use_compass && (s.healthy & quad::kSensorMag) && (fresh & quad::kSensorMag);
-  const bool skip_tilt = config_.tilt_skips_compass_steps && compass_now && !tilt_skipped_;
-  tilt_skipped_ = skip_tilt;
-  filter_.update(w, f, dt_s, !skip_tilt);
-  compass_dt_s_ += dt_s;
+  filter_.update(w, f, dt_s, correct_tilt);
   if (compass_now) {
     filter_.correct_heading(heading(s.mag_gauss), compass_dt_s_);
     compass_dt_s_ = 0.0f;
@@ -362,9 +382,17 @@ void Estimator::set_earth_acceleration(float an, float ae, bool aided) {
     accel_right_m_s2_ = 0.0f;
     return;
   }
-  const float sy = sinf(filter_.yaw_rad()), cy = cosf(filter_.yaw_rad());
+  float sy, cy;
+  sin_cos(filter_.yaw_rad(), sy, cy);
   accel_forward_m_s2_ = an * cy + ae * sy;
   accel_right_m_s2_ = -an * sy + ae * cy;
+}
+
+quad::Vec3f Estimator::earth_acceleration_m_s2(const quad::Vec3f& f) const {
+  float sy, cy;
+  sin_cos(filter_.yaw_rad(), sy, cy);
+  return attitude::earth_acceleration_m_s2(filter_.sin_roll(), filter_.cos_roll(), filter_.sin_pitch(),
+                                           filter_.cos_pitch(), sy, cy, f);
 }
 
 void Estimator::update_baro(const quad::BaroSample& b) {

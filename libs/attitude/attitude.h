@@ -53,6 +53,13 @@ float pressure_altitude_m(float pressure_pa, float reference_pa);
 // force in the body frame: a = R(roll, pitch, yaw) f + (0, 0, g), R the body-to-NED rotation of
 // the Z-Y-X Euler angles. Zero when still, whatever the attitude. For the GPS Kalman filter.
 quad::Vec3f earth_acceleration_m_s2(const quad::AttitudeState& attitude, const quad::Vec3f& specific_force_m_s2);
+// The same from the angles' sines and cosines (the complementary filter keeps roll's and pitch's).
+quad::Vec3f earth_acceleration_m_s2(float sin_roll, float cos_roll, float sin_pitch, float cos_pitch, float sin_yaw,
+                                    float cos_yaw, const quad::Vec3f& specific_force_m_s2);
+// sin and cos of one angle for the price of sinf and sqrtf (a quarter of cosf's on the AVR; the
+// sign from the quadrant). |cos| is then off by up to ~4e-4 within 1e-3 rad of +-90 deg, where the
+// cosine is small: fine for rotating a vector, not for dividing by it.
+void sin_cos(float angle_rad, float& s, float& c);
 
 // ---- gyro bias at start-up --------------------------------------------------------------
 // Averages the gyro over a window of samples, accepted only if the craft was still through it:
@@ -265,6 +272,14 @@ class Estimator {
     // one loop iteration (~7,000 cycles off the compass iterations on the ATmega2560, which are
     // the longest). The filter's time constant is unchanged (ComplementaryFilter::update).
     bool tilt_skips_compass_steps = true;
+    // Lower rates for the two corrections (0: every step they can run on). The tilt correction
+    // (~7,500 cycles: two atan2f and a sqrtf) and the compass's (~5,000: an atan2f) pull the
+    // gyro's integral with time constants of seconds (tau_s, heading_tau_s), so a few tens of
+    // hertz is plenty; each weighs the time since its last run, so the time constants stay as
+    // configured and the lag is at most one interval's worth of the error (interval / tau).
+    // In seconds, so 100, 200 and 400 Hz loops correct equally often.
+    float tilt_interval_s = 0.0f;
+    float heading_interval_s = 0.0f;
   };
 
   void configure(const Config& config);
@@ -281,6 +296,9 @@ class Estimator {
   // aided false (the default, and what no GPS fix gives) leaves the accelerometer as it is.
   // Rotated into the heading frame here with the yaw of now: call it at a few hertz, not per step.
   void set_earth_acceleration(float north_m_s2, float east_m_s2, bool aided);
+  // earth_acceleration_m_s2(state(), f) with the filter's kept sines and cosines (four of the six
+  // sinf/cosf saved).
+  quad::Vec3f earth_acceleration_m_s2(const quad::Vec3f& specific_force_m_s2) const;
 
   const quad::AttitudeState& state() const { return state_; }
   const ComplementaryFilter& filter() const { return filter_; }
@@ -298,6 +316,7 @@ class Estimator {
   float accel_forward_m_s2_ = 0.0f, accel_right_m_s2_ = 0.0f;  // set_earth_acceleration
   bool aided_ = false;                                         // the filter runs with the longer tau
   bool tilt_skipped_ = false;                                  // the last step left its tilt correction to this one
+  float tilt_wait_s_ = 0.0f;                                   // time since the last tilt correction
 };
 
 }  // namespace attitude

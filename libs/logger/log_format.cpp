@@ -31,26 +31,46 @@ const RecordSpec kRecords[] PROGMEM = {
 };
 const uint8_t kRecordCount = sizeof(kRecords) / sizeof(kRecords[0]);
 
+namespace {
+// |r| rounded to the nearest integer (halves away from zero), exactly, from the float's bits:
+// on the AVR a float compare costs ~50 cycles and an add ~150, and this replaces four compares,
+// an add and a float-to-integer call per column (a row's 18 columns: ~11,300 -> ~5,000 cycles).
+// Magnitudes of 2^17 and more (and infinities) come back as kLarge; NaN as kNaN.
+constexpr uint32_t kLarge = 0x20000UL, kNaN = 0xFFFFFFFFUL;
+uint32_t rounded_magnitude(float r, bool* negative) {
+  uint32_t bits;
+  memcpy(&bits, &r, sizeof bits);
+  *negative = (bits & 0x80000000UL) != 0;
+  const uint8_t e = (uint8_t)(bits >> 23);  // the biased exponent: the sign bit shifted out
+  if (e == 0xFF) return (bits & 0x7FFFFFUL) ? kNaN : kLarge;
+  if (e < 126) return 0;           // |r| < 0.5
+  if (e >= 127 + 17) return kLarge;  // |r| >= 2^17
+  const uint32_t m = (bits & 0x7FFFFFUL) | 0x800000UL;  // 1.f x 2^23
+  const uint8_t shift = (uint8_t)(150 - e);             // 7..24: m >> shift = the integer part
+  return (m + (1UL << (shift - 1))) >> shift;
+}
+}  // namespace
+
 int16_t to_i16(float value, float per_unit) {
-  float r = value * per_unit;
-  if (!(r == r)) return 0;
-  if (r >= 32767.0f) return 32767;
-  if (r <= -32768.0f) return -32768;
-  return (int16_t)(r < 0 ? r - 0.5f : r + 0.5f);
+  bool negative;
+  const uint32_t m = rounded_magnitude(value * per_unit, &negative);
+  if (m == kNaN) return 0;
+  if (negative) return m >= 32768UL ? (int16_t)-32768 : (int16_t)-(int16_t)m;
+  return m >= 32767UL ? (int16_t)32767 : (int16_t)m;
 }
 
 uint16_t to_u16(float value, float per_unit) {
-  float r = value * per_unit;
-  if (!(r > 0.0f)) return 0;
-  if (r >= 65535.0f) return 65535;
-  return (uint16_t)(r + 0.5f);
+  bool negative;
+  const uint32_t m = rounded_magnitude(value * per_unit, &negative);
+  if (negative || m == kNaN) return 0;
+  return m >= 65535UL ? (uint16_t)65535 : (uint16_t)m;
 }
 
 uint8_t to_u8(float value, float per_unit) {
-  float r = value * per_unit;
-  if (!(r > 0.0f)) return 0;
-  if (r >= 255.0f) return 255;
-  return (uint8_t)(r + 0.5f);
+  bool negative;
+  const uint32_t m = rounded_magnitude(value * per_unit, &negative);
+  if (negative || m == kNaN) return 0;
+  return m >= 255UL ? (uint8_t)255 : (uint8_t)m;
 }
 
 void put_u16(uint8_t* p, uint16_t v) {

@@ -386,6 +386,57 @@ TEST(Estimator, TiltCorrectionIsNeverSkippedTwiceInARow) {
   EXPECT_NEAR(est.state().pitch_rad, 5 * kDeg, 1e-3);
 }
 
+// The firmware's lower correction rates (config.h: 25 Hz each at any loop rate): at 100 Hz a
+// tilt correction every 4th step and a heading correction on every 2nd compass reading, never
+// both in one step, and the time constants kept: against the estimator that corrects on every
+// step it can, the 25 Hz one lags by at most the 3 steps' worth still pending (3 dt / tau = 3 %
+// of the error) plus second-order terms.
+TEST(Estimator, LowerCorrectionRatesKeepTheTimeConstantsAndNeverShareAStep) {
+  const double roll = 10 * kDeg, yaw = 40 * kDeg;
+  quad::ImuSample level = {};
+  level.accel_m_s2 = still_accel(0, 0);
+  level.mag_gauss = f3(ned_to_body(0, 0, 0, {0.2, 0.0, 0.45}));
+  level.healthy = quad::kSensorAccel | quad::kSensorGyro | quad::kSensorMag;
+  quad::ImuSample tilted = level;
+  tilted.accel_m_s2 = still_accel(roll, 0);
+  tilted.mag_gauss = f3(ned_to_body(roll, 0, yaw, {0.2, 0.0, 0.45}));
+  double roll_err[2] = {}, yaw_err[2] = {};
+  int tilt_steps = 0, shared = 0;
+  for (int slow = 0; slow < 2; ++slow) {
+    attitude::Estimator::Config c;
+    if (slow) c.tilt_interval_s = c.heading_interval_s = 0.04f;
+    attitude::Estimator est;
+    est.configure(c);
+    est.reset(level);
+    for (int n = 0; n < 100; ++n) {  // 1 s at 100 Hz, the compass (50 Hz) on the odd steps
+      const float yaw_before = est.state().yaw_rad;
+      est.update(tilted, (n % 2) ? quad::kSensorMag : 0, 0.01f);
+      const bool heading_step = est.state().yaw_rad != yaw_before;  // no gyro: only the compass moves yaw
+      if (slow) {
+        tilt_steps += est.filter().accel_used();
+        shared += est.filter().accel_used() && heading_step;
+      }
+    }
+    roll_err[slow] = roll - est.state().roll_rad;
+    yaw_err[slow] = yaw - est.state().yaw_rad;
+  }
+  EXPECT_EQ(tilt_steps, 24);  // steps 4, 8, .. 96: step 3 is a heading step, so it waits one
+  EXPECT_EQ(shared, 0);
+  EXPECT_GT(roll_err[1], roll_err[0]);
+  EXPECT_LT(roll_err[1] / roll_err[0], 1.0 + 0.03 + 0.01);
+  EXPECT_NEAR(yaw_err[1] / yaw_err[0], 1.0, 0.01);
+  // Level, only the heading off: tau 5 s, 25 corrections of 40 ms each in 1 s.
+  attitude::Estimator::Config c;
+  c.tilt_interval_s = c.heading_interval_s = 0.04f;
+  attitude::Estimator est;
+  est.configure(c);
+  est.reset(level);
+  quad::ImuSample turned = level;
+  turned.mag_gauss = f3(ned_to_body(0, 0, yaw, {0.2, 0.0, 0.45}));
+  for (int n = 0; n < 100; ++n) est.update(turned, (n % 2) ? quad::kSensorMag : 0, 0.01f);
+  EXPECT_NEAR((yaw - est.state().yaw_rad) / yaw, std::pow(1.0 / (1.0 + 0.04 / 5.0), 25), 1e-4);
+}
+
 TEST(Estimator, UnhealthySensorsAreLeftOut) {
   quad::ImuSample s = {};
   s.accel_m_s2 = still_accel(0.3, 0);
@@ -440,6 +491,46 @@ TEST(EarthAcceleration, StillIsZeroAtAnyAttitudeAndMotionComesBackOut) {
       EXPECT_NEAR(out.z, a[2], 2e-5 * g);
     }
   }
+}
+
+// sinf and sqrtf with the quadrant's sign: the cosine is off by float rounding magnified by
+// 1 / |cos| (1 - s^2 cancels), so within 2e-7 + 1.5e-7 / |cos|: 3e-7 at 60 deg, 1.5e-4 at 0.06
+// deg from +-90, and never more than the header's 4e-4, over the whole circle.
+TEST(SinCos, MatchesTheTrueCosineOverTheCircle) {
+  double worst = 0;
+  int checked = 0;
+  for (int i = -400000; i <= 400000; ++i) {
+    const float a = (float)(i * 3.14159265358979 / 400000.0);
+    float s, c;
+    attitude::sin_cos(a, s, c);
+    ASSERT_EQ(s, std::sin(a));
+    const double exact = std::cos((double)a);
+    const double e = std::abs(c - exact);
+    ASSERT_LE(e, 2e-7 + 1.5e-7 / std::abs(exact)) << a;
+    worst = std::max(worst, e);
+    ++checked;
+  }
+  EXPECT_LT(worst, 4e-4);
+  EXPECT_EQ(checked, 800001);
+}
+
+// The estimator's own, from the filter's kept trig: the free function's result at its angles.
+TEST(EarthAcceleration, FromTheFiltersTrigIsTheSame) {
+  quad::ImuSample s = {};
+  s.accel_m_s2 = still_accel(0.4, -0.3);
+  s.mag_gauss = f3(ned_to_body(0.4, -0.3, 2.5, {0.2, 0.0, 0.45}));
+  s.healthy = quad::kSensorAccel | quad::kSensorGyro | quad::kSensorMag;
+  attitude::Estimator est;
+  est.configure(attitude::Estimator::Config());
+  est.reset(s);
+  for (int n = 0; n < 10; ++n) est.update(s, quad::kSensorMag, 0.01f);
+  const quad::Vec3f f = {1.0f, -2.0f, -9.0f};
+  const quad::Vec3f a = est.earth_acceleration_m_s2(f);
+  const quad::Vec3f b = attitude::earth_acceleration_m_s2(est.state(), f);
+  EXPECT_NEAR(a.x, b.x, 1e-5);
+  EXPECT_NEAR(a.y, b.y, 1e-5);
+  EXPECT_NEAR(a.z, b.z, 1e-5);
+  EXPECT_GT(std::abs(a.x) + std::abs(a.y), 0.5);  // not a trivially level case
 }
 
 TEST(SampleDt, IsTheTimeTheSamplesSpanBoundedBothWays) {

@@ -5,7 +5,7 @@ find_program(QUAD_MKFS_VFAT mkfs.vfat PATHS /usr/sbin /sbin REQUIRED)
 find_program(QUAD_FSCK_VFAT fsck.vfat PATHS /usr/sbin /sbin REQUIRED)
 find_program(QUAD_MCOPY mcopy REQUIRED)
 find_program(QUAD_MDEL mdel REQUIRED)
-quad_gtest(logger_test SOURCES sd_card_test.cpp events_test.cpp fat_log_test.cpp fat_volume_test.cpp log_cli_test.cpp card_image.cpp
+quad_gtest(logger_test SOURCES sd_card_test.cpp events_test.cpp log_format_test.cpp fat_log_test.cpp fat_volume_test.cpp log_cli_test.cpp card_image.cpp
   LIBS logger quad_devices quad_log_reader hal)
 if(TARGET logger_test)
   target_compile_features(logger_test PRIVATE cxx_std_17)
