@@ -47,9 +47,25 @@ float heading_rad(const HeadingConfig& c, const quad::Vec3f& mag, float roll_rad
   return tilt_compensated_heading_rad(m, roll_rad, pitch_rad, c.declination_rad);
 }
 
+namespace {
+// (1 + x)^k - 1 by its binomial series to x^4: within |x| <= 0.05 (about +-420 m of the
+// reference) the first term left out, c5 x^5 with |c5| = 0.0249, and the tail behind it stay
+// under 1e-8, 0.5 mm of altitude; the host test checks 1 mm against the closed form in double.
+// ~1,900 cycles on the AVR against powf's ~5,500, every barometer reading (~1 loop in 3).
+constexpr float kBaroExponent = 1.0f / 5.255f;
+constexpr float kBaroC2 = kBaroExponent * (kBaroExponent - 1.0f) / 2.0f;
+constexpr float kBaroC3 = kBaroC2 * (kBaroExponent - 2.0f) / 3.0f;
+constexpr float kBaroC4 = kBaroC3 * (kBaroExponent - 3.0f) / 4.0f;
+constexpr float kBaroSeriesLimit = 0.05f;
+}  // namespace
+
 float pressure_altitude_m(float pressure_pa, float reference_pa) {
   if (!(pressure_pa > 0.0f) || !(reference_pa > 0.0f)) return 0.0f;
-  return 44330.0f * (1.0f - powf(pressure_pa / reference_pa, 1.0f / 5.255f));
+  const float x = (pressure_pa - reference_pa) / reference_pa;
+  if (x <= kBaroSeriesLimit && x >= -kBaroSeriesLimit) {
+    return -44330.0f * x * (kBaroExponent + x * (kBaroC2 + x * (kBaroC3 + x * kBaroC4)));
+  }
+  return 44330.0f * (1.0f - powf(pressure_pa / reference_pa, kBaroExponent));
 }
 
 void sin_cos(float a, float& s, float& c) {

@@ -45,9 +45,19 @@ uint32_t rounded_magnitude(float r, bool* negative) {
   if (e == 0xFF) return (bits & 0x7FFFFFUL) ? kNaN : kLarge;
   if (e < 126) return 0;           // |r| < 0.5
   if (e >= 127 + 17) return kLarge;  // |r| >= 2^17
-  const uint32_t m = (bits & 0x7FFFFFUL) | 0x800000UL;  // 1.f x 2^23
-  const uint8_t shift = (uint8_t)(150 - e);             // 7..24: m >> shift = the integer part
-  return (m + (1UL << (shift - 1))) >> shift;
+  uint32_t m = (bits & 0x7FFFFFUL) | 0x800000UL;  // 1.f x 2^23
+  // m >> (150 - e) is the integer part; shifting one less keeps the half's bit, and
+  // (v + 1) >> 1 rounds on it. Whole bytes first: the AVR shifts one bit per instruction.
+  uint8_t shift = (uint8_t)(149 - e);  // 6..23
+  if (shift >= 16) {
+    m >>= 16;
+    shift -= 16;
+  } else if (shift >= 8) {
+    m >>= 8;
+    shift -= 8;
+  }
+  while (shift--) m >>= 1;
+  return (m + 1) >> 1;
 }
 }  // namespace
 

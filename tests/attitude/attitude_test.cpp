@@ -105,6 +105,27 @@ TEST(PressureAltitude, FollowsTheStandardAtmosphere) {
   EXPECT_EQ(attitude::pressure_altitude_m(0.0f, 101325.0f), 0.0f);
 }
 
+// Within 5 % of the reference pressure (about +-420 m) the altitude is a series: within 1 mm of
+// the closed form, and no step where powf takes over.
+TEST(PressureAltitude, SeriesNearTheReferenceIsWithinAMillimetre) {
+  double worst = 0;
+  for (double ref : {101325.0, 95000.0, 80000.0}) {
+    for (int i = -50000; i <= 50000; ++i) {
+      const float p = (float)(ref * (1.0 + i * 1e-6));
+      const double exact = 44330.0 * (1.0 - std::pow((double)p / (double)(float)ref, 1.0 / 5.255));
+      const double e = std::abs(attitude::pressure_altitude_m(p, (float)ref) - exact);
+      ASSERT_LT(e, 1e-3) << p << " " << ref;
+      worst = std::max(worst, e);
+    }
+    for (double edge : {0.95, 1.05}) {
+      const float below = attitude::pressure_altitude_m((float)(ref * (edge - 1e-5)), (float)ref);
+      const float above = attitude::pressure_altitude_m((float)(ref * (edge + 1e-5)), (float)ref);
+      EXPECT_NEAR(below - above, 44330.0 * 2e-5 / 5.255 * std::pow(edge, 1.0 / 5.255 - 1.0), 0.02) << edge;
+    }
+  }
+  EXPECT_GT(worst, 0.0);
+}
+
 TEST(BaroAltitude, ReferenceIsTheMeanOfTheFirstSamples) {
   attitude::BaroAltitude alt(4);
   EXPECT_FALSE(alt.add(100010.0f));
