@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // cases_estimation.cpp - libs/imu, libs/filters, libs/attitude and libs/altitude.
 
+#include <math.h>
+
 #include "altitude.h"
 #include "attitude.h"
 #include "bench.h"
@@ -33,12 +35,26 @@ void bench_estimation_cases() {
   BENCH_CASE("attitude.heading_rad_own_trig", 20, { bench::keep(attitude::heading_rad(hc, m, g_in[0], g_in[1])); });
   BENCH_CASE("attitude.tilt_from_accel", 20, { bench::keep(attitude::tilt_from_accel(f)); });
 
+  BENCH_CASE("attitude.sinf", 20, { bench::keep(sinf(g_in[bench_i % 10])); });
+  BENCH_CASE("attitude.sin_poly", 20, { bench::keep(attitude::sin_poly(g_in[bench_i % 10])); });
+
   attitude::Estimator est;
   est.configure(attitude::Estimator::Config());
   quad::ImuSample s = {f, w, m, 0, quad::kSensorAccel | quad::kSensorGyro | quad::kSensorMag};
   est.reset(s);
   BENCH_CASE("attitude.estimator_update", 20, { est.update(s, 0, 0.01f); });
   BENCH_CASE("attitude.estimator_update_compass", 20, { est.update(s, quad::kSensorMag, 0.01f); });
+  // The firmware's 25 Hz corrections (config.h): four steps, one with the tilt correction, one
+  // with the compass's, two with the gyro integration only (the mean step is a quarter of it).
+  attitude::Estimator::Config slow;
+  slow.tilt_interval_s = slow.heading_interval_s = 0.04f;
+  attitude::Estimator est_slow;
+  est_slow.configure(slow);
+  est_slow.reset(s);
+  BENCH_CASE("attitude.estimator_4_steps_25hz_corrections", 20, {
+    for (uint8_t k = 0; k < 4; ++k) est_slow.update(s, (k & 1) ? quad::kSensorMag : 0, 0.01f);
+  });
+  BENCH_CASE("attitude.estimator_step_gyro_only", 20, { est_slow.update(s, 0, 0.001f); });
   // With the craft's own acceleration taken out of the accelerometer (a GPS fix's difference).
   attitude::Estimator est_gps = est;
   BENCH_CASE("attitude.set_earth_acceleration", 20, { est_gps.set_earth_acceleration(g_in[3], g_in[4], true); });

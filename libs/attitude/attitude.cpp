@@ -39,7 +39,10 @@ Tilt tilt_from_accel(const quad::Vec3f& f) {
 }
 
 float tilt_compensated_heading_rad(const quad::Vec3f& m, float roll_rad, float pitch_rad, float declination_rad) {
-  return heading_from_trig(m, sinf(roll_rad), cosf(roll_rad), sinf(pitch_rad), cosf(pitch_rad), declination_rad);
+  float sr, cr, sp, cp;
+  sin_cos(roll_rad, sr, cr);
+  sin_cos(pitch_rad, sp, cp);
+  return heading_from_trig(m, sr, cr, sp, cp, declination_rad);
 }
 
 float heading_rad(const HeadingConfig& c, const quad::Vec3f& mag, float roll_rad, float pitch_rad) {
@@ -68,8 +71,19 @@ float pressure_altitude_m(float pressure_pa, float reference_pa) {
   return 44330.0f * (1.0f - powf(pressure_pa / reference_pa, kBaroExponent));
 }
 
+float sin_poly(float a) {
+  // Remez fit of sin on [0, pi/2] (absolute error, equiripple 5.9e-7), odd terms only.
+  if (a > kHalfPi) {
+    a = kPi - a;
+  } else if (a < -kHalfPi) {
+    a = -kPi - a;
+  }
+  const float a2 = a * a;
+  return a * (0.99999661590f + a2 * (-0.16664828382f + a2 * (0.00830632523f + a2 * -0.00018363654f)));
+}
+
 void sin_cos(float a, float& s, float& c) {
-  s = sinf(a);
+  s = sin_poly(a);
   const float cc = sqrtf(1.0f - (s * s < 1.0f ? s * s : 1.0f));
   c = (a > kHalfPi || a < -kHalfPi) ? -cc : cc;
 }

@@ -56,9 +56,14 @@ quad::Vec3f earth_acceleration_m_s2(const quad::AttitudeState& attitude, const q
 // The same from the angles' sines and cosines (the complementary filter keeps roll's and pitch's).
 quad::Vec3f earth_acceleration_m_s2(float sin_roll, float cos_roll, float sin_pitch, float cos_pitch, float sin_yaw,
                                     float cos_yaw, const quad::Vec3f& specific_force_m_s2);
-// sin and cos of one angle for the price of sinf and sqrtf (a quarter of cosf's on the AVR; the
-// sign from the quadrant). |cos| is then off by up to ~4e-4 within 1e-3 rad of +-90 deg, where the
-// cosine is small: fine for rotating a vector, not for dividing by it.
+// sin by a minimax polynomial (degree 7, odd) after folding into [-pi/2, pi/2]: within 8e-7 of
+// sin in [-3 pi/2, 3 pi/2] (the fit's 5.9e-7 plus the fold's and float rounding; the host test
+// checks the whole interval; wrap larger angles first). ~1,400 cycles on the AVR against sinf's 1,900 (quad-bench attitude.sin_poly).
+float sin_poly(float angle_rad);
+// sin and cos of one angle in [-pi, pi] for the price of sin_poly and sqrtf (cosf costs as much
+// as sinf on the AVR; the sign from the quadrant). cos = sqrt(1 - sin^2) magnifies sin's error by
+// tan: off by up to ~1.2e-3 within 1e-3 rad of +-90 deg, where the cosine is small, 2.5e-6 at
+// 75 deg: fine for rotating a vector, not for dividing by a cosine near zero.
 void sin_cos(float angle_rad, float& s, float& c);
 
 // ---- gyro bias at start-up --------------------------------------------------------------

@@ -514,9 +514,21 @@ TEST(EarthAcceleration, StillIsZeroAtAnyAttitudeAndMotionComesBackOut) {
   }
 }
 
-// sinf and sqrtf with the quadrant's sign: the cosine is off by float rounding magnified by
-// 1 / |cos| (1 - s^2 cancels), so within 2e-7 + 1.5e-7 / |cos|: 3e-7 at 60 deg, 1.5e-4 at 0.06
-// deg from +-90, and never more than the header's 4e-4, over the whole circle.
+// The polynomial's stated bound over its whole domain, [-3 pi/2, 3 pi/2], in 1.2 million steps.
+TEST(SinPoly, WithinTheStatedBoundOfSin) {
+  double worst = 0;
+  for (int i = -1200000; i <= 1200000; ++i) {
+    const float a = (float)(i * 1.5 * 3.14159265358979 / 1200000.0);
+    const double e = std::abs(attitude::sin_poly(a) - std::sin((double)a));
+    ASSERT_LE(e, 8e-7) << a;
+    worst = std::max(worst, e);
+  }
+  EXPECT_GT(worst, 4e-7);  // the polynomial's own ripple (5.9e-7), not float rounding alone
+}
+
+// sin_poly and sqrtf with the quadrant's sign: the cosine is off by sin's error times tan plus
+// float rounding magnified by 1 / |cos| (1 - s^2 cancels), and by at most the header's 1.2e-3
+// right at +-90 deg, over the whole circle.
 TEST(SinCos, MatchesTheTrueCosineOverTheCircle) {
   double worst = 0;
   int checked = 0;
@@ -524,14 +536,14 @@ TEST(SinCos, MatchesTheTrueCosineOverTheCircle) {
     const float a = (float)(i * 3.14159265358979 / 400000.0);
     float s, c;
     attitude::sin_cos(a, s, c);
-    ASSERT_EQ(s, std::sin(a));
+    ASSERT_EQ(s, attitude::sin_poly(a));
     const double exact = std::cos((double)a);
     const double e = std::abs(c - exact);
-    ASSERT_LE(e, 2e-7 + 1.5e-7 / std::abs(exact)) << a;
+    ASSERT_LE(e, std::min(1.2e-3, 2e-7 + 7.5e-7 / std::abs(exact))) << a;
     worst = std::max(worst, e);
     ++checked;
   }
-  EXPECT_LT(worst, 4e-4);
+  EXPECT_LT(worst, 1.2e-3);
   EXPECT_EQ(checked, 800001);
 }
 
