@@ -2,6 +2,7 @@
 #include "attitude.h"
 
 #include <math.h>
+#include <string.h>
 
 namespace attitude {
 
@@ -9,8 +10,13 @@ namespace {
 constexpr float kHalfPi = 1.57079632679f;
 constexpr float kTwoPi = 6.28318530718f;
 
-// False for NaN and infinities (x - x is NaN for both), without relying on libm's isfinite.
-bool finite(float x) { return (x - x) == 0.0f; }
+// False for NaN and infinities (exponent all ones), from the bits: on the AVR x - x == 0 costs a
+// float subtraction and a compare (~200 cycles), and a filter step makes six such checks.
+bool finite(float x) {
+  uint32_t bits;
+  memcpy(&bits, &x, sizeof bits);
+  return (bits & 0x7F800000UL) != 0x7F800000UL;
+}
 bool finite(const quad::Vec3f& v) { return finite(v.x) && finite(v.y) && finite(v.z); }
 
 // Horizontal field components from precomputed trig, then the heading.
@@ -331,6 +337,10 @@ quad::Vec3f remove_acceleration(const quad::Vec3f& f, float forward, float right
 
 void Estimator::configure(const Config& config) {
   config_ = config;
+  // An interval has passed once the summed steps reach it: a sum of float dt's can fall a
+  // rounding short of it, which must not cost a whole extra step. Kept scaled, not scaled per step.
+  config_.tilt_interval_s *= 0.999f;
+  config_.heading_interval_s *= 0.999f;
   aided_ = false;
   filter_.configure(config.filter);
 }
@@ -355,12 +365,6 @@ void Estimator::reset(const quad::ImuSample& s) {
   state_.yaw_rad = filter_.yaw_rad();
 }
 
-namespace {
-// An interval has passed once the summed steps reach it: the sum of float dt's can fall a
-// rounding short of it, which must not cost a whole extra step.
-bool interval_passed(float elapsed_s, float interval_s) { return elapsed_s >= interval_s * 0.999f; }
-}  // namespace
-
 void Estimator::update(const quad::ImuSample& s, uint8_t fresh, float dt_s) {
   quad::Vec3f w = {0.0f, 0.0f, 0.0f};
   if (s.healthy & quad::kSensorGyro) {
@@ -369,8 +373,8 @@ void Estimator::update(const quad::ImuSample& s, uint8_t fresh, float dt_s) {
   compass_dt_s_ += dt_s;
   tilt_wait_s_ += dt_s;
   const bool compass_now = config_.use_compass && (s.healthy & quad::kSensorMag) && (fresh & quad::kSensorMag) &&
-                           interval_passed(compass_dt_s_, config_.heading_interval_s);
-  const bool tilt_due = interval_passed(tilt_wait_s_, config_.tilt_interval_s);
+                           compass_dt_s_ >= config_.heading_interval_s;
+  const bool tilt_due = tilt_wait_s_ >= config_.tilt_interval_s;
   const bool defer = config_.tilt_skips_compass_steps && compass_now && !tilt_skipped_;
   const bool correct_tilt = tilt_due && !defer;
   tilt_skipped_ = tilt_due && defer;
