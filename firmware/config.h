@@ -45,8 +45,11 @@ constexpr float kLoopDt_s = 1.0f / kLoopHz;
 constexpr uint32_t kLoopPeriod_us = 1000000UL / kLoopHz;
 // A slow task (navigator, reports, battery, LED) runs on a tick only if its worst measured run
 // ends within this much of the tick (libs/scheduler); else on the next tick. The rest of the
-// period is the margin for interrupts and the loop's own bookkeeping.
-constexpr uint16_t kSlowTaskDeadline_us = (uint16_t)(kLoopPeriod_us * 85UL / 100UL);
+// period is the margin for interrupts and the loop's own bookkeeping. 70 %, not 85 %: a slow task
+// then keeps off the ticks whose 100 Hz work is already long (SD hover bench: worst iteration
+// 136,020 -> 124,120 cycles, p99 125,385 -> 118,689, mean unchanged); 60 % defers the 1 Hz
+// reports so often that one is forced onto a long tick (worst 137,719).
+constexpr uint16_t kSlowTaskDeadline_us = (uint16_t)(kLoopPeriod_us * 70UL / 100UL);
 constexpr uint32_t kCpuHz = hal::board::kCpuHz;  // cmake/QuadBoard.cmake
 constexpr uint32_t kLoopPeriodCycles = kCpuHz / kLoopHz;
 constexpr uint32_t kTimerTickHz = hal::clock::kTickHz;
