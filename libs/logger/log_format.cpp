@@ -43,8 +43,8 @@ uint32_t rounded_magnitude(float r, bool* negative) {
   *negative = (bits & 0x80000000UL) != 0;
   const uint8_t e = (uint8_t)(bits >> 23);  // the biased exponent: the sign bit shifted out
   if (e == 0xFF) return (bits & 0x7FFFFFUL) ? kNaN : kLarge;
-  if (e < 126) return 0;           // |r| < 0.5
-  if (e >= 127 + 17) return kLarge;  // |r| >= 2^17
+  if (e < 126) return 0;                          // |r| < 0.5
+  if (e >= 127 + 17) return kLarge;               // |r| >= 2^17
   uint32_t m = (bits & 0x7FFFFFUL) | 0x800000UL;  // 1.f x 2^23
   // m >> (150 - e) is the integer part; shifting one less keeps the half's bit, and
   // (v + 1) >> 1 rounds on it. Whole bytes first: the AVR shifts one bit per instruction.
@@ -65,7 +65,7 @@ int16_t to_i16(float value, float per_unit) {
   bool negative;
   const uint32_t m = rounded_magnitude(value * per_unit, &negative);
   if (m == kNaN) return 0;
-  if (negative) return m >= 32768UL ? (int16_t)-32768 : (int16_t)-(int16_t)m;
+  if (negative) return m >= 32768UL ? (int16_t)-32768 : (int16_t) - (int16_t)m;
   return m >= 32767UL ? (int16_t)32767 : (int16_t)m;
 }
 
