@@ -65,7 +65,7 @@ int16_t to_i16(float value, float per_unit) {
   bool negative;
   const uint32_t m = rounded_magnitude(value * per_unit, &negative);
   if (m == kNaN) return 0;
-  if (negative) return m >= 32768UL ? (int16_t)-32768 : (int16_t) - (int16_t)m;
+  if (negative) return m >= 32768UL ? (int16_t)-32768 : (int16_t)(-(int32_t)m);
   return m >= 32767UL ? (int16_t)32767 : (int16_t)m;
 }
 

@@ -354,6 +354,15 @@ TEST(Estimator, CalibratedBiasTiltAndHeadingComeTogether) {
   EXPECT_NEAR(est.state().altitude_m, 5.0, 0.2);
 }
 
+// Level, still, facing north: all three sensors healthy.
+quad::ImuSample level_still_sample() {
+  quad::ImuSample level = {};
+  level.accel_m_s2 = still_accel(0, 0);
+  level.mag_gauss = f3(ned_to_body(0, 0, 0, {0.2, 0.0, 0.45}));
+  level.healthy = quad::kSensorAccel | quad::kSensorGyro | quad::kSensorMag;
+  return level;
+}
+
 // The tilt correction left to the step after a compass step keeps the time constant: each
 // correction weighs the time since the last one, a = tau / (tau + span), so the error after a
 // skipped pair shrinks by 1 / (1 + 2 dt / tau) instead of 1 / (1 + dt / tau)^2. Against the
@@ -361,10 +370,7 @@ TEST(Estimator, CalibratedBiasTiltAndHeadingComeTogether) {
 // pending after a compass step (dt / tau = 1 % of the error) plus that second-order term.
 TEST(Estimator, TiltCorrectionAfterCompassStepsKeepsTheTimeConstant) {
   const double roll = 10 * kDeg;
-  quad::ImuSample level = {};
-  level.accel_m_s2 = still_accel(0, 0);
-  level.mag_gauss = f3(ned_to_body(0, 0, 0, {0.2, 0.0, 0.45}));
-  level.healthy = quad::kSensorAccel | quad::kSensorGyro | quad::kSensorMag;
+  const quad::ImuSample level = level_still_sample();
   quad::ImuSample tilted = level;
   tilted.accel_m_s2 = still_accel(roll, 0);
   double err[2] = {};
@@ -414,10 +420,7 @@ TEST(Estimator, TiltCorrectionIsNeverSkippedTwiceInARow) {
 // of the error) plus second-order terms.
 TEST(Estimator, LowerCorrectionRatesKeepTheTimeConstantsAndNeverShareAStep) {
   const double roll = 10 * kDeg, yaw = 40 * kDeg;
-  quad::ImuSample level = {};
-  level.accel_m_s2 = still_accel(0, 0);
-  level.mag_gauss = f3(ned_to_body(0, 0, 0, {0.2, 0.0, 0.45}));
-  level.healthy = quad::kSensorAccel | quad::kSensorGyro | quad::kSensorMag;
+  const quad::ImuSample level = level_still_sample();
   quad::ImuSample tilted = level;
   tilted.accel_m_s2 = still_accel(roll, 0);
   tilted.mag_gauss = f3(ned_to_body(roll, 0, yaw, {0.2, 0.0, 0.45}));
