@@ -60,7 +60,7 @@ namespace {
 // (1 + x)^k - 1 by its binomial series to x^4: within |x| <= 0.05 (about +-420 m of the
 // reference) the first term left out, c5 x^5 with |c5| = 0.0249, and the tail behind it stay
 // under 1e-8, 0.5 mm of altitude; the host test checks 1 mm against the closed form in double.
-// ~1,900 cycles on the AVR against powf's ~5,500, every barometer reading (~1 loop in 3).
+// quad-bench attitude.estimator_update_baro: 6,236 -> 2,411 cycles, every reading (~1 loop in 3).
 constexpr float kBaroExponent = 1.0f / 5.255f;
 constexpr float kBaroC2 = kBaroExponent * (kBaroExponent - 1.0f) / 2.0f;
 constexpr float kBaroC3 = kBaroC2 * (kBaroExponent - 2.0f) / 3.0f;
@@ -77,21 +77,38 @@ float pressure_altitude_m(float pressure_pa, float reference_pa) {
   return 44330.0f * (1.0f - powf(pressure_pa / reference_pa, kBaroExponent));
 }
 
-float sin_poly(float a) {
-  // Remez fit of sin on [0, pi/2] (absolute error, equiripple 5.9e-7), odd terms only.
+namespace {
+// Folds a into [-pi/2, pi/2] with the same sine (a -> +-pi - a); true if it did, where the
+// cosine changes sign.
+bool fold_quarter(float& a) {
   if (a > kHalfPi) {
     a = kPi - a;
-  } else if (a < -kHalfPi) {
-    a = -kPi - a;
+    return true;
   }
+  if (a < -kHalfPi) {
+    a = -kPi - a;
+    return true;
+  }
+  return false;
+}
+// Remez fit of sin on [0, pi/2] (absolute error, equiripple 5.9e-7), odd terms only.
+float sin_quarter(float a) {
   const float a2 = a * a;
   return a * (0.99999661590f + a2 * (-0.16664828382f + a2 * (0.00830632523f + a2 * -0.00018363654f)));
 }
+}  // namespace
+
+float sin_poly(float a) {
+  fold_quarter(a);
+  return sin_quarter(a);
+}
 
 void sin_cos(float a, float& s, float& c) {
-  s = sin_poly(a);
-  const float cc = sqrtf(1.0f - (s * s < 1.0f ? s * s : 1.0f));
-  c = (a > kHalfPi || a < -kHalfPi) ? -cc : cc;
+  const bool back = fold_quarter(a);  // one fold gives the sine and the cosine's sign
+  s = sin_quarter(a);
+  const float t = 1.0f - s * s;  // the fit can pass 1 by 6e-7
+  const float cc = t > 0.0f ? sqrtf(t) : 0.0f;
+  c = back ? -cc : cc;
 }
 
 quad::Vec3f earth_acceleration_m_s2(const quad::AttitudeState& a, const quad::Vec3f& f) {
