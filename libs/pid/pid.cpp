@@ -45,6 +45,7 @@ void Pid::update_internal_gains() {
   } else {
     alpha_ = 1.0f;
   }
+  set_flag(kFlagFilterD, alpha_ < 1.0f);
 }
 
 bool Pid::set_tunings(float kp, float ki_per_s, float td_s) {
@@ -137,7 +138,7 @@ float Pid::compute(float setpoint, float input) {
     if (flags_ & kFlagPOnM) sum_ -= kp_ * d_input;
     sum_ = clamp(sum_);
   }
-  if (alpha_ < 1.0f) {
+  if (flags_ & kFlagFilterD) {
     d_filtered_ += alpha_ * (d_input - d_filtered_);
   } else {
     d_filtered_ = d_input;

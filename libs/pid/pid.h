@@ -110,7 +110,8 @@ class Pid {
     kFlagPOnM = 1u << 2,
     kFlagDFlipped = 1u << 3,
     kFlagHold = 1u << 4,
-    kFlagPrime = 1u << 5,  // next compute() takes its input as last_input_
+    kFlagPrime = 1u << 5,    // next compute() takes its input as last_input_
+    kFlagFilterD = 1u << 6,  // alpha_ < 1: a bit test in compute(), not a float compare
   };
   void set_flag(uint8_t flag, bool on) { flags_ = on ? (uint8_t)(flags_ | flag) : (uint8_t)(flags_ & ~flag); }
   void update_internal_gains();
