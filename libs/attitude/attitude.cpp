@@ -2,6 +2,7 @@
 #include "attitude.h"
 
 #include <math.h>
+#include <string.h>
 
 namespace attitude {
 
@@ -9,8 +10,13 @@ namespace {
 constexpr float kHalfPi = 1.57079632679f;
 constexpr float kTwoPi = 6.28318530718f;
 
-// False for NaN and infinities (x - x is NaN for both), without relying on libm's isfinite.
-bool finite(float x) { return (x - x) == 0.0f; }
+// False for NaN and infinities (exponent all ones), from the bits: on the AVR x - x == 0 costs a
+// float subtraction and a compare (~200 cycles), and a filter step makes six such checks.
+bool finite(float x) {
+  uint32_t bits;
+  memcpy(&bits, &x, sizeof bits);
+  return (bits & 0x7F800000UL) != 0x7F800000UL;
+}
 bool finite(const quad::Vec3f& v) { return finite(v.x) && finite(v.y) && finite(v.z); }
 
 // Horizontal field components from precomputed trig, then the heading.
@@ -39,7 +45,10 @@ Tilt tilt_from_accel(const quad::Vec3f& f) {
 }
 
 float tilt_compensated_heading_rad(const quad::Vec3f& m, float roll_rad, float pitch_rad, float declination_rad) {
-  return heading_from_trig(m, sinf(roll_rad), cosf(roll_rad), sinf(pitch_rad), cosf(pitch_rad), declination_rad);
+  float sr, cr, sp, cp;
+  sin_cos(roll_rad, sr, cr);
+  sin_cos(pitch_rad, sp, cp);
+  return heading_from_trig(m, sr, cr, sp, cp, declination_rad);
 }
 
 float heading_rad(const HeadingConfig& c, const quad::Vec3f& mag, float roll_rad, float pitch_rad) {
@@ -47,15 +56,70 @@ float heading_rad(const HeadingConfig& c, const quad::Vec3f& mag, float roll_rad
   return tilt_compensated_heading_rad(m, roll_rad, pitch_rad, c.declination_rad);
 }
 
+namespace {
+// (1 + x)^k - 1 by its binomial series to x^4: within |x| <= 0.05 (about +-420 m of the
+// reference) the first term left out, c5 x^5 with |c5| = 0.0249, and the tail behind it stay
+// under 1e-8, 0.5 mm of altitude; the host test checks 1 mm against the closed form in double.
+// quad-bench attitude.estimator_update_baro: 6,236 -> 2,411 cycles, every reading (~1 loop in 3).
+constexpr float kBaroExponent = 1.0f / 5.255f;
+constexpr float kBaroC2 = kBaroExponent * (kBaroExponent - 1.0f) / 2.0f;
+constexpr float kBaroC3 = kBaroC2 * (kBaroExponent - 2.0f) / 3.0f;
+constexpr float kBaroC4 = kBaroC3 * (kBaroExponent - 3.0f) / 4.0f;
+constexpr float kBaroSeriesLimit = 0.05f;
+}  // namespace
+
 float pressure_altitude_m(float pressure_pa, float reference_pa) {
   if (!(pressure_pa > 0.0f) || !(reference_pa > 0.0f)) return 0.0f;
-  return 44330.0f * (1.0f - powf(pressure_pa / reference_pa, 1.0f / 5.255f));
+  const float x = (pressure_pa - reference_pa) / reference_pa;
+  if (x <= kBaroSeriesLimit && x >= -kBaroSeriesLimit) {
+    return -44330.0f * x * (kBaroExponent + x * (kBaroC2 + x * (kBaroC3 + x * kBaroC4)));
+  }
+  return 44330.0f * (1.0f - powf(pressure_pa / reference_pa, kBaroExponent));
+}
+
+namespace {
+// Folds a into [-pi/2, pi/2] with the same sine (a -> +-pi - a); true if it did, where the
+// cosine changes sign.
+bool fold_quarter(float& a) {
+  if (a > kHalfPi) {
+    a = kPi - a;
+    return true;
+  }
+  if (a < -kHalfPi) {
+    a = -kPi - a;
+    return true;
+  }
+  return false;
+}
+// Remez fit of sin on [0, pi/2] (absolute error, equiripple 5.9e-7), odd terms only.
+float sin_quarter(float a) {
+  const float a2 = a * a;
+  return a * (0.99999661590f + a2 * (-0.16664828382f + a2 * (0.00830632523f + a2 * -0.00018363654f)));
+}
+}  // namespace
+
+float sin_poly(float a) {
+  fold_quarter(a);
+  return sin_quarter(a);
+}
+
+void sin_cos(float a, float& s, float& c) {
+  const bool back = fold_quarter(a);  // one fold gives the sine and the cosine's sign
+  s = sin_quarter(a);
+  const float t = 1.0f - s * s;  // the fit can pass 1 by 6e-7
+  const float cc = t > 0.0f ? sqrtf(t) : 0.0f;
+  c = back ? -cc : cc;
 }
 
 quad::Vec3f earth_acceleration_m_s2(const quad::AttitudeState& a, const quad::Vec3f& f) {
-  const float sr = sinf(a.roll_rad), cr = cosf(a.roll_rad);
-  const float sp = sinf(a.pitch_rad), cp = cosf(a.pitch_rad);
-  const float sy = sinf(a.yaw_rad), cy = cosf(a.yaw_rad);
+  float sr, cr, sp, cp, sy, cy;
+  sin_cos(a.roll_rad, sr, cr);
+  sin_cos(a.pitch_rad, sp, cp);
+  sin_cos(a.yaw_rad, sy, cy);
+  return earth_acceleration_m_s2(sr, cr, sp, cp, sy, cy, f);
+}
+
+quad::Vec3f earth_acceleration_m_s2(float sr, float cr, float sp, float cp, float sy, float cy, const quad::Vec3f& f) {
   // Rows of R = Rz(yaw) Ry(pitch) Rx(roll).
   quad::Vec3f out;
   out.x = cp * cy * f.x + (sr * sp * cy - cr * sy) * f.y + (cr * sp * cy + sr * sy) * f.z;
@@ -164,13 +228,8 @@ void ComplementaryFilter::configure(const ComplementaryConfig& config) {
 void ComplementaryFilter::refresh_trig() const {
   if (trig_valid_) return;
   trig_valid_ = true;
-  // One sinf and one sqrtf per angle instead of sinf and cosf (sqrtf costs a quarter of cosf on
-  // the AVR). Pitch stays within +-90 deg, so its cosine is never negative.
-  sr_ = sinf(roll_);
-  float c = sqrtf(1.0f - (sr_ * sr_ < 1.0f ? sr_ * sr_ : 1.0f));
-  cr_ = (roll_ > kHalfPi || roll_ < -kHalfPi) ? -c : c;
-  sp_ = sinf(pitch_);
-  cp_ = sqrtf(1.0f - (sp_ * sp_ < 1.0f ? sp_ * sp_ : 1.0f));
+  sin_cos(roll_, sr_, cr_);
+  sin_cos(pitch_, sp_, cp_);
 }
 
 void ComplementaryFilter::reset(const quad::Vec3f& accel, float yaw_rad) {
@@ -295,6 +354,10 @@ quad::Vec3f remove_acceleration(const quad::Vec3f& f, float forward, float right
 
 void Estimator::configure(const Config& config) {
   config_ = config;
+  // An interval has passed once the summed steps reach it: a sum of float dt's can fall a
+  // rounding short of it, which must not cost a whole extra step. Kept scaled, not scaled per step.
+  config_.tilt_interval_s *= 0.999f;
+  config_.heading_interval_s *= 0.999f;
   aided_ = false;
   filter_.configure(config.filter);
 }
@@ -313,6 +376,7 @@ void Estimator::reset(const quad::ImuSample& s) {
   }
   compass_dt_s_ = 0.0f;
   tilt_skipped_ = false;
+  tilt_wait_s_ = 0.0f;
   state_.roll_rad = filter_.roll_rad();
   state_.pitch_rad = filter_.pitch_rad();
   state_.yaw_rad = filter_.yaw_rad();
@@ -323,17 +387,24 @@ void Estimator::update(const quad::ImuSample& s, uint8_t fresh, float dt_s) {
   if (s.healthy & quad::kSensorGyro) {
     w = {s.gyro_rad_s.x - bias_.x, s.gyro_rad_s.y - bias_.y, s.gyro_rad_s.z - bias_.z};
   }
-  // An unhealthy accelerometer is given as zero: the gate then leaves it out.
+  compass_dt_s_ += dt_s;
+  tilt_wait_s_ += dt_s;
+  const bool compass_now = config_.use_compass && (s.healthy & quad::kSensorMag) && (fresh & quad::kSensorMag) &&
+                           compass_dt_s_ >= config_.heading_interval_s;
+  const bool tilt_due = tilt_wait_s_ >= config_.tilt_interval_s;
+  const bool defer = config_.tilt_skips_compass_steps && compass_now && !tilt_skipped_;
+  const bool correct_tilt = tilt_due && !defer;
+  tilt_skipped_ = tilt_due && defer;
+  if (correct_tilt) tilt_wait_s_ = 0.0f;
+  // An unhealthy accelerometer is given as zero: the gate then leaves it out. The craft's own
+  // acceleration is taken out only when the accelerometer is used (six multiplies saved on the
+  // other steps).
   quad::Vec3f f = (s.healthy & quad::kSensorAccel) ? s.accel_m_s2 : quad::Vec3f{0.0f, 0.0f, 0.0f};
-  if ((accel_forward_m_s2_ != 0.0f || accel_right_m_s2_ != 0.0f) && (s.healthy & quad::kSensorAccel)) {
+  if (correct_tilt && (accel_forward_m_s2_ != 0.0f || accel_right_m_s2_ != 0.0f) && (s.healthy & quad::kSensorAccel)) {
     f = remove_acceleration(f, accel_forward_m_s2_, accel_right_m_s2_, filter_.sin_roll(), filter_.cos_roll(),
                             filter_.sin_pitch(), filter_.cos_pitch());
   }
-  const bool compass_now = config_.use_compass && (s.healthy & quad::kSensorMag) && (fresh & quad::kSensorMag);
-  const bool skip_tilt = config_.tilt_skips_compass_steps && compass_now && !tilt_skipped_;
-  tilt_skipped_ = skip_tilt;
-  filter_.update(w, f, dt_s, !skip_tilt);
-  compass_dt_s_ += dt_s;
+  filter_.update(w, f, dt_s, correct_tilt);
   if (compass_now) {
     filter_.correct_heading(heading(s.mag_gauss), compass_dt_s_);
     compass_dt_s_ = 0.0f;
@@ -362,9 +433,17 @@ void Estimator::set_earth_acceleration(float an, float ae, bool aided) {
     accel_right_m_s2_ = 0.0f;
     return;
   }
-  const float sy = sinf(filter_.yaw_rad()), cy = cosf(filter_.yaw_rad());
+  float sy, cy;
+  sin_cos(filter_.yaw_rad(), sy, cy);
   accel_forward_m_s2_ = an * cy + ae * sy;
   accel_right_m_s2_ = -an * sy + ae * cy;
+}
+
+quad::Vec3f Estimator::earth_acceleration_m_s2(const quad::Vec3f& f) const {
+  float sy, cy;
+  sin_cos(filter_.yaw_rad(), sy, cy);
+  return attitude::earth_acceleration_m_s2(filter_.sin_roll(), filter_.cos_roll(), filter_.sin_pitch(),
+                                           filter_.cos_pitch(), sy, cy, f);
 }
 
 void Estimator::update_baro(const quad::BaroSample& b) {

@@ -105,6 +105,27 @@ TEST(PressureAltitude, FollowsTheStandardAtmosphere) {
   EXPECT_EQ(attitude::pressure_altitude_m(0.0f, 101325.0f), 0.0f);
 }
 
+// Within 5 % of the reference pressure (about +-420 m) the altitude is a series: within 1 mm of
+// the closed form, and no step where powf takes over.
+TEST(PressureAltitude, SeriesNearTheReferenceIsWithinAMillimetre) {
+  double worst = 0;
+  for (double ref : {101325.0, 95000.0, 80000.0}) {
+    for (int i = -50000; i <= 50000; ++i) {
+      const float p = (float)(ref * (1.0 + i * 1e-6));
+      const double exact = 44330.0 * (1.0 - std::pow((double)p / (double)(float)ref, 1.0 / 5.255));
+      const double e = std::abs(attitude::pressure_altitude_m(p, (float)ref) - exact);
+      ASSERT_LT(e, 1e-3) << p << " " << ref;
+      worst = std::max(worst, e);
+    }
+    for (double edge : {0.95, 1.05}) {
+      const float below = attitude::pressure_altitude_m((float)(ref * (edge - 1e-5)), (float)ref);
+      const float above = attitude::pressure_altitude_m((float)(ref * (edge + 1e-5)), (float)ref);
+      EXPECT_NEAR(below - above, 44330.0 * 2e-5 / 5.255 * std::pow(edge, 1.0 / 5.255 - 1.0), 0.02) << edge;
+    }
+  }
+  EXPECT_GT(worst, 0.0);
+}
+
 TEST(BaroAltitude, ReferenceIsTheMeanOfTheFirstSamples) {
   attitude::BaroAltitude alt(4);
   EXPECT_FALSE(alt.add(100010.0f));
@@ -333,6 +354,15 @@ TEST(Estimator, CalibratedBiasTiltAndHeadingComeTogether) {
   EXPECT_NEAR(est.state().altitude_m, 5.0, 0.2);
 }
 
+// Level, still, facing north: all three sensors healthy.
+quad::ImuSample level_still_sample() {
+  quad::ImuSample level = {};
+  level.accel_m_s2 = still_accel(0, 0);
+  level.mag_gauss = f3(ned_to_body(0, 0, 0, {0.2, 0.0, 0.45}));
+  level.healthy = quad::kSensorAccel | quad::kSensorGyro | quad::kSensorMag;
+  return level;
+}
+
 // The tilt correction left to the step after a compass step keeps the time constant: each
 // correction weighs the time since the last one, a = tau / (tau + span), so the error after a
 // skipped pair shrinks by 1 / (1 + 2 dt / tau) instead of 1 / (1 + dt / tau)^2. Against the
@@ -340,10 +370,7 @@ TEST(Estimator, CalibratedBiasTiltAndHeadingComeTogether) {
 // pending after a compass step (dt / tau = 1 % of the error) plus that second-order term.
 TEST(Estimator, TiltCorrectionAfterCompassStepsKeepsTheTimeConstant) {
   const double roll = 10 * kDeg;
-  quad::ImuSample level = {};
-  level.accel_m_s2 = still_accel(0, 0);
-  level.mag_gauss = f3(ned_to_body(0, 0, 0, {0.2, 0.0, 0.45}));
-  level.healthy = quad::kSensorAccel | quad::kSensorGyro | quad::kSensorMag;
+  const quad::ImuSample level = level_still_sample();
   quad::ImuSample tilted = level;
   tilted.accel_m_s2 = still_accel(roll, 0);
   double err[2] = {};
@@ -384,6 +411,54 @@ TEST(Estimator, TiltCorrectionIsNeverSkippedTwiceInARow) {
   EXPECT_EQ(corrections, 500);
   EXPECT_NEAR(est.state().roll_rad, -15 * kDeg, 1e-3);
   EXPECT_NEAR(est.state().pitch_rad, 5 * kDeg, 1e-3);
+}
+
+// The firmware's lower correction rates (config.h: 25 Hz each at any loop rate): at 100 Hz a
+// tilt correction every 4th step and a heading correction on every 2nd compass reading, never
+// both in one step, and the time constants kept: against the estimator that corrects on every
+// step it can, the 25 Hz one lags by at most the 3 steps' worth still pending (3 dt / tau = 3 %
+// of the error) plus second-order terms.
+TEST(Estimator, LowerCorrectionRatesKeepTheTimeConstantsAndNeverShareAStep) {
+  const double roll = 10 * kDeg, yaw = 40 * kDeg;
+  const quad::ImuSample level = level_still_sample();
+  quad::ImuSample tilted = level;
+  tilted.accel_m_s2 = still_accel(roll, 0);
+  tilted.mag_gauss = f3(ned_to_body(roll, 0, yaw, {0.2, 0.0, 0.45}));
+  double roll_err[2] = {}, yaw_err[2] = {};
+  int tilt_steps = 0, shared = 0;
+  for (int slow = 0; slow < 2; ++slow) {
+    attitude::Estimator::Config c;
+    if (slow) c.tilt_interval_s = c.heading_interval_s = 0.04f;
+    attitude::Estimator est;
+    est.configure(c);
+    est.reset(level);
+    for (int n = 0; n < 100; ++n) {  // 1 s at 100 Hz, the compass (50 Hz) on the odd steps
+      const float yaw_before = est.state().yaw_rad;
+      est.update(tilted, (n % 2) ? quad::kSensorMag : 0, 0.01f);
+      const bool heading_step = est.state().yaw_rad != yaw_before;  // no gyro: only the compass moves yaw
+      if (slow) {
+        tilt_steps += est.filter().accel_used();
+        shared += est.filter().accel_used() && heading_step;
+      }
+    }
+    roll_err[slow] = roll - est.state().roll_rad;
+    yaw_err[slow] = yaw - est.state().yaw_rad;
+  }
+  EXPECT_EQ(tilt_steps, 24);  // steps 4, 8, .. 96: step 3 is a heading step, so it waits one
+  EXPECT_EQ(shared, 0);
+  EXPECT_GT(roll_err[1], roll_err[0]);
+  EXPECT_LT(roll_err[1] / roll_err[0], 1.0 + 0.03 + 0.01);
+  EXPECT_NEAR(yaw_err[1] / yaw_err[0], 1.0, 0.01);
+  // Level, only the heading off: tau 5 s, 25 corrections of 40 ms each in 1 s.
+  attitude::Estimator::Config c;
+  c.tilt_interval_s = c.heading_interval_s = 0.04f;
+  attitude::Estimator est;
+  est.configure(c);
+  est.reset(level);
+  quad::ImuSample turned = level;
+  turned.mag_gauss = f3(ned_to_body(0, 0, yaw, {0.2, 0.0, 0.45}));
+  for (int n = 0; n < 100; ++n) est.update(turned, (n % 2) ? quad::kSensorMag : 0, 0.01f);
+  EXPECT_NEAR((yaw - est.state().yaw_rad) / yaw, std::pow(1.0 / (1.0 + 0.04 / 5.0), 25), 1e-4);
 }
 
 TEST(Estimator, UnhealthySensorsAreLeftOut) {
@@ -440,6 +515,58 @@ TEST(EarthAcceleration, StillIsZeroAtAnyAttitudeAndMotionComesBackOut) {
       EXPECT_NEAR(out.z, a[2], 2e-5 * g);
     }
   }
+}
+
+// The polynomial's stated bound over its whole domain, [-3 pi/2, 3 pi/2], in 1.2 million steps.
+TEST(SinPoly, WithinTheStatedBoundOfSin) {
+  double worst = 0;
+  for (int i = -1200000; i <= 1200000; ++i) {
+    const float a = (float)(i * 1.5 * 3.14159265358979 / 1200000.0);
+    const double e = std::abs(attitude::sin_poly(a) - std::sin((double)a));
+    ASSERT_LE(e, 8e-7) << a;
+    worst = std::max(worst, e);
+  }
+  EXPECT_GT(worst, 4e-7);  // the polynomial's own ripple (5.9e-7), not float rounding alone
+}
+
+// sin_poly and sqrtf with the quadrant's sign: the cosine is off by sin's error times tan plus
+// float rounding magnified by 1 / |cos| (1 - s^2 cancels), and by at most the header's 1.2e-3
+// right at +-90 deg, over the whole circle.
+TEST(SinCos, MatchesTheTrueCosineOverTheCircle) {
+  double worst = 0;
+  int checked = 0;
+  for (int i = -400000; i <= 400000; ++i) {
+    const float a = (float)(i * 3.14159265358979 / 400000.0);
+    float s, c;
+    attitude::sin_cos(a, s, c);
+    ASSERT_EQ(s, attitude::sin_poly(a));
+    const double exact = std::cos((double)a);
+    const double e = std::abs(c - exact);
+    ASSERT_LE(e, std::min(1.2e-3, 2e-7 + 7.5e-7 / std::abs(exact))) << a;
+    worst = std::max(worst, e);
+    ++checked;
+  }
+  EXPECT_LT(worst, 1.2e-3);
+  EXPECT_EQ(checked, 800001);
+}
+
+// The estimator's own, from the filter's kept trig: the free function's result at its angles.
+TEST(EarthAcceleration, FromTheFiltersTrigIsTheSame) {
+  quad::ImuSample s = {};
+  s.accel_m_s2 = still_accel(0.4, -0.3);
+  s.mag_gauss = f3(ned_to_body(0.4, -0.3, 2.5, {0.2, 0.0, 0.45}));
+  s.healthy = quad::kSensorAccel | quad::kSensorGyro | quad::kSensorMag;
+  attitude::Estimator est;
+  est.configure(attitude::Estimator::Config());
+  est.reset(s);
+  for (int n = 0; n < 10; ++n) est.update(s, quad::kSensorMag, 0.01f);
+  const quad::Vec3f f = {1.0f, -2.0f, -9.0f};
+  const quad::Vec3f a = est.earth_acceleration_m_s2(f);
+  const quad::Vec3f b = attitude::earth_acceleration_m_s2(est.state(), f);
+  EXPECT_NEAR(a.x, b.x, 1e-5);
+  EXPECT_NEAR(a.y, b.y, 1e-5);
+  EXPECT_NEAR(a.z, b.z, 1e-5);
+  EXPECT_GT(std::abs(a.x) + std::abs(a.y), 0.5);  // not a trivially level case
 }
 
 TEST(SampleDt, IsTheTimeTheSamplesSpanBoundedBothWays) {
