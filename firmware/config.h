@@ -99,6 +99,11 @@ constexpr uint8_t kGpsRxBytes = 64;       // 4.8 bytes arrive per loop; 64 ride 
 constexpr uint8_t kGpsTxBytes = 2;        // nothing is sent to the receiver
 constexpr uint8_t kGpsBytesPerLoop = 32;  // bound on parser work per iteration
 constexpr uint16_t kGpsStale_ms = 2000;   // a fix older than this is no position
+// A GGA position's age when its last byte is in: GGA leads the burst and its ~75 bytes take
+// 0.16 s at 4800 baud (quad-sitl sends the burst from the instant of its fix; a real receiver
+// adds its own output delay after the epoch: measure it against the 1PPS and add it here).
+// nav::GpsKalman measures the fix against its state of then.
+constexpr float kGpsFixAge_s = 0.16f;
 // Starting a mission needs a 3D fix, HDOP <= 2.0 and 6 satellites, all younger than kGpsStale_ms
 // (gps::mission_fix_refusals). HDOP 2.0 is the figure ArduPilot's GPS pre-arm check was long
 // documented with; its GPS_HDOP_GOOD default has been 1.4 since 2015 (ardupilot_wiki PR #6059),

@@ -465,16 +465,17 @@ void gps_task() {
     if (!g.frame.has_origin()) g.frame.set_origin(g.gps.location());
     float north_m, east_m;
     g.frame.to_ne_m(g.gps.location(), north_m, east_m);
-    g.kalman.update_position(north_m, east_m);
+    g.kalman.update_position(north_m, east_m, config::kGpsFixAge_s);
   }
   // RMC's speed and course (the EM-406a sends RMC after GGA, GSA and GSV, so not in GGA's epoch
-  // above) give the craft's own acceleration to the estimator. Not to the Kalman filter: RMC
-  // arrives ~0.9 s after its second, and taken as the velocity of now it made the mission's
-  // position hold circle +-8 m (docs/flight-test.md); its velocity comes from the positions.
+  // above) give the craft's own acceleration to the estimator, and the Kalman filter the
+  // velocity of GGA's epoch: RMC arrives up to ~0.9 s after its second, so as the velocity of
+  // then (taken as the velocity of now it made the mission's hold circle +-8 m).
   if (g.gps.updated(gps::kSpeed) && g.gps.updated(gps::kCourse) && gps::is_measured_fix(g.gps)) {
     float vn, ve;
     gps::ground_velocity_ne_m_s(g.gps, vn, ve);
     g.gps_accel.add_velocity(vn, ve, g.now_ms);
+    if (g.gps.location_time_of_day_ms() == g.last_fix_tod_ms) g.kalman.update_fix_velocity(vn, ve);
   }
   g.gps.clear_updated();
 }

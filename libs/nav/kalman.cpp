@@ -32,6 +32,10 @@ void GpsKalman::predict(float dt_s, float accel_north_m_s2, float accel_east_m_s
   e_.pos += e_.vel * dt_s + 0.5f * accel_east_m_s2 * dt2;
   n_.vel += accel_north_m_s2 * dt_s;
   e_.vel += accel_east_m_s2 * dt_s;
+  accel_n_m_s2_ = accel_north_m_s2;
+  accel_e_m_s2_ = accel_east_m_s2;
+  since_fix_n_m_s_ += accel_north_m_s2 * dt_s;
+  since_fix_e_m_s_ += accel_east_m_s2 * dt_s;
   // P = F P F' + Q, F = [[1, dt], [0, 1]], Q = q [[dt^3/3, dt^2/2], [dt^2/2, dt]]
   const float q = config_.accel_sigma_m_s2 * config_.accel_sigma_m_s2;
   p00_ += dt_s * (2.0f * p01_ + dt_s * p11_) + q * dt2 * dt_s * (1.0f / 3.0f);
@@ -58,19 +62,25 @@ bool GpsKalman::measure(float c0, float c1, float c_measured, float r, float in_
   return true;
 }
 
-GpsKalman::Result GpsKalman::update_position(float north_m, float east_m) {
+GpsKalman::Result GpsKalman::update_position(float north_m, float east_m, float age_s) {
   if (!is_finite(north_m) || !is_finite(east_m)) {
     if (total_rejections_ != 0xFFFF) ++total_rejections_;
     return Result::kRejected;
   }
+  if (!(age_s >= 0.0f && age_s <= 2.0f)) age_s = 0.0f;
+  // The velocity of this epoch (a later RMC) is compared with the velocity of then: the
+  // acceleration since, the last input held over the fix's age.
+  since_fix_n_m_s_ = accel_n_m_s2_ * age_s;
+  since_fix_e_m_s_ = accel_e_m_s2_ * age_s;
   if (!initialized_) {
     initialize(north_m, east_m);
     return Result::kInitialized;
   }
-  // H = [1, 0]. A fix outside the gate (a corrupted sentence the checksum missed, multipath) is
-  // dropped, but a run of them means the estimate is what is wrong, and the filter starts over.
+  // H = [1, -age]. A fix outside the gate (a corrupted sentence the checksum missed, multipath)
+  // is dropped, but a run of them means the estimate is what is wrong, and the filter starts over.
   const float r = config_.position_sigma_m * config_.position_sigma_m;
-  if (!measure(p00_, p01_, p00_, r, north_m - n_.pos, east_m - e_.pos)) {
+  const float c0 = p00_ - age_s * p01_, c1 = p01_ - age_s * p11_;
+  if (!measure(c0, c1, c0 - age_s * c1, r, north_m - (n_.pos - age_s * n_.vel), east_m - (e_.pos - age_s * e_.vel))) {
     if (total_rejections_ != 0xFFFF) ++total_rejections_;
     if (config_.max_rejections != 0 && ++rejections_ >= config_.max_rejections) {
       initialize(north_m, east_m);
@@ -87,6 +97,10 @@ GpsKalman::Result GpsKalman::update_velocity(float north_m_s, float east_m_s) {
   // H = [0, 1]
   const float r = config_.velocity_sigma_m_s * config_.velocity_sigma_m_s;
   return measure(p01_, p11_, p11_, r, north_m_s - n_.vel, east_m_s - e_.vel) ? Result::kAccepted : Result::kRejected;
+}
+
+GpsKalman::Result GpsKalman::update_fix_velocity(float north_m_s, float east_m_s) {
+  return update_velocity(north_m_s + since_fix_n_m_s_, east_m_s + since_fix_e_m_s_);
 }
 
 }  // namespace nav

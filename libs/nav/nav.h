@@ -29,6 +29,14 @@ namespace nav {
 // Feed the acceleration when the navigator steers by this filter: without it the filter's
 // bandwidth is about (q/R)^(1/4) = 0.45 rad/s, slower than the navigator's velocity loop, and
 // the simulated hold wanders 9.6 m RMS instead of 4.1 m (navigator_test prints both).
+// A receiver's fix is late: it is of its epoch, and reaches the loop after the receiver's output
+// delay and the sentences' transmission (GGA ~0.15 s at 4800 baud, RMC's velocity up to ~0.9 s).
+// update_position() takes that age and compares the fix with where the filter was then;
+// update_fix_velocity() compares the epoch's velocity with the filter's velocity then (now, less
+// the acceleration input since). The velocity matters: the acceleration input is the attitude
+// estimate's, and in a manoeuvre that is short of the true tilt (0.69 x the true acceleration in
+// quad-sitl's mission), which positions once a second at 5 m sigma correct only slowly
+// (docs/flight-test.md).
 struct KalmanConfig {
   float position_sigma_m = 5.0f;    // per axis: the EM-406a's 5 m (WAAS on)
   float velocity_sigma_m_s = 0.5f;  // for update_velocity() from RMC/VTG speed and course
@@ -53,11 +61,16 @@ class GpsKalman {
 
   // Advances by dt_s (ignored unless 0 < dt_s <= 10 s). Cheap enough for every loop iteration.
   void predict(float dt_s, float accel_north_m_s2 = 0.0f, float accel_east_m_s2 = 0.0f);
-  // A position fix in the local frame. The first one initializes the filter. Non-finite input
-  // is rejected without touching the state.
-  Result update_position(float north_m, float east_m);
-  // Ground velocity (speed * cos/sin of the course). Ignored until initialized.
+  // A position fix in the local frame, age_s after its epoch (0 <= age_s <= 2 s, else taken as
+  // 0): measured against the filter's position then, pos - vel * age_s (H = [1, -age_s]). The
+  // first one initializes the filter. Non-finite input is rejected without touching the state.
+  Result update_position(float north_m, float east_m, float age_s = 0.0f);
+  // Ground velocity of now (speed * cos/sin of the course). Ignored until initialized.
   Result update_velocity(float north_m_s, float east_m_s);
+  // Ground velocity of the last position fix's epoch (RMC after GGA of the same second): measured
+  // against the filter's velocity then, the velocity now less the acceleration input since the
+  // epoch. Ignored until initialized.
+  Result update_fix_velocity(float north_m_s, float east_m_s);
 
   float north_m() const { return n_.pos; }
   float east_m() const { return e_.pos; }
@@ -87,6 +100,8 @@ class GpsKalman {
   Axis n_ = {0, 0};
   Axis e_ = {0, 0};
   float p00_ = 0, p01_ = 0, p11_ = 0;  // covariance [[p00, p01], [p01, p11]], m and m/s
+  float accel_n_m_s2_ = 0, accel_e_m_s2_ = 0;  // the last acceleration input
+  float since_fix_n_m_s_ = 0, since_fix_e_m_s_ = 0;  // velocity change since the last fix's epoch
   bool initialized_ = false;
   uint8_t rejections_ = 0;
   uint16_t total_rejections_ = 0;

@@ -163,6 +163,130 @@ TEST(GpsKalman, ReducesRmsPositionErrorOnASimulatedFlight) {
   }
 }
 
+// A late fix against the matrix form: the position of an epoch age s ago measures
+// H = [1, -age] x, and that epoch's velocity (a later sentence) measures the velocity now less
+// the acceleration input since (the last input held over the age, then every input).
+TEST(GpsKalman, MatchesTheMatrixFormForALateFixAndItsVelocity) {
+  nav::KalmanConfig cfg;
+  cfg.gate_sigmas = 0.0f;
+  nav::GpsKalman kf(cfg);
+  ReferenceKf rn, re;
+  for (ReferenceKf* r : {&rn, &re}) {
+    r->q = 1.0;
+    r->r_pos = 25.0;
+    r->r_vel = 0.25;
+  }
+  EXPECT_EQ(kf.update_position(3.0f, 4.0f, 0.16f), Result::kInitialized);
+  rn.x << 3.0, 0.0;
+  re.x << 4.0, 0.0;
+  rn.P << 25.0, 0.0, 0.0, 25.0;
+  re.P = rn.P;
+  const double age = 0.16;
+  double since_n = 0, since_e = 0, un = 0, ue = 0;
+  for (int step = 1; step <= 200; ++step) {
+    const double t = step * 0.1;
+    un = 1.5 * std::sin(0.7 * t);
+    ue = 0.8 * std::cos(0.3 * t);
+    kf.predict(0.1f, (float)un, (float)ue);
+    rn.predict(0.1, un);
+    re.predict(0.1, ue);
+    since_n += un * 0.1;
+    since_e += ue * 0.1;
+    if (step % 10 == 0) {  // the position of 0.16 s ago
+      const double zn = 0.7 * t * t, ze = -2.0 * t;
+      EXPECT_EQ(kf.update_position((float)zn, (float)ze, (float)age), Result::kAccepted);
+      rn.update(Eigen::RowVector2d(1, -age), zn, rn.r_pos);
+      re.update(Eigen::RowVector2d(1, -age), ze, re.r_pos);
+      since_n = un * age;
+      since_e = ue * age;
+    }
+    if (step % 10 == 5) {  // that epoch's velocity, 0.5 s later
+      const double vn = 1.4 * t, ve = -2.0;
+      EXPECT_EQ(kf.update_fix_velocity((float)vn, (float)ve), Result::kAccepted);
+      rn.update(Eigen::RowVector2d(0, 1), vn + since_n, rn.r_vel);
+      re.update(Eigen::RowVector2d(0, 1), ve + since_e, re.r_vel);
+    }
+    ASSERT_NEAR(kf.north_m(), rn.x(0), 1e-3 + 1e-5 * std::abs(rn.x(0))) << step;
+    ASSERT_NEAR(kf.north_m_s(), rn.x(1), 1e-4 + 1e-5 * std::abs(rn.x(1))) << step;
+    ASSERT_NEAR(kf.east_m(), re.x(0), 1e-3 + 1e-5 * std::abs(re.x(0))) << step;
+    ASSERT_NEAR(kf.east_m_s(), re.x(1), 1e-4 + 1e-5 * std::abs(re.x(1))) << step;
+    ASSERT_NEAR(kf.position_variance_m2(), rn.P(0, 0), 1e-4 * rn.P(0, 0)) << step;
+    ASSERT_NEAR(kf.covariance_m2_s(), rn.P(0, 1), 1e-4 * std::abs(rn.P(0, 0))) << step;
+    ASSERT_NEAR(kf.velocity_variance_m2_s2(), rn.P(1, 1), 1e-4 * rn.P(1, 1)) << step;
+  }
+  // An age outside 0-2 s is a caller's slip: taken as a fix of now.
+  nav::GpsKalman a(cfg), b(cfg);
+  for (nav::GpsKalman* k : {&a, &b}) {
+    k->update_position(0.0f, 0.0f);
+    k->predict(1.0f, 1.0f, 0.0f);
+  }
+  a.update_position(2.0f, 0.0f, NAN);
+  b.update_position(2.0f, 0.0f, 0.0f);
+  EXPECT_FLOAT_EQ(a.north_m(), b.north_m());
+  EXPECT_FLOAT_EQ(a.north_m_s(), b.north_m_s());
+}
+
+// quad-sitl's mission, in miniature: legs of 5 m/s with 2.5 m/s^2 starts and stops, the fixes of
+// an epoch arriving late (the position 0.16 s, the velocity 0.4-0.85 s after it), and the
+// acceleration input the attitude estimate's, short of the truth in a manoeuvre (0.7 x, as
+// measured on the SITL mission's log). Returns the RMS horizontal error over the flight.
+enum class Use { kPositionsAsNow, kPositionsLate, kVelocityAsNow, kVelocityOfTheEpoch };
+double fly_legs(Use use, unsigned seed) {
+  nav::GpsKalman kf;  // defaults: 5 m, 1 m/s^2
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> unit(0.0, 1.0);
+  double n = 0, e = 0, vn = 0, ve = 0, gn = 0, ge = 0;  // truth and the receiver's wandering error
+  double fix_n = 0, fix_e = 0, fix_vn = 0, fix_ve = 0;   // the epoch's fix, in flight on the wire
+  int pos_due = -1, vel_due = -1;
+  double sum = 0;
+  int count = 0;
+  const double dt = 0.01;
+  for (int k = 0; k < 12000; ++k) {
+    const double t = k * dt;
+    // 8 s legs: north, east, south, west; accelerate 2 s, cruise, brake 2 s.
+    const int leg = (int)(t / 8.0) % 4;
+    const double tl = std::fmod(t, 8.0);
+    const double a = tl < 2.0 ? 2.5 : (tl >= 6.0 ? -2.5 : 0.0);
+    const double an = leg == 0 ? a : (leg == 2 ? -a : 0.0), ae = leg == 1 ? a : (leg == 3 ? -a : 0.0);
+    if (k % 100 == 0) {  // the epoch: the receiver's fix, sent from now on
+      gn = 0.9 * gn + 0.6 * unit(rng);
+      ge = 0.9 * ge + 0.6 * unit(rng);
+      fix_n = n + gn, fix_e = e + ge, fix_vn = vn + 0.1 * unit(rng), fix_ve = ve + 0.1 * unit(rng);
+      pos_due = k + 16;
+      vel_due = k + ((k / 100) % 5 == 0 ? 85 : 42);  // GSV every fifth second
+    }
+    n += vn * dt + 0.5 * an * dt * dt;
+    e += ve * dt + 0.5 * ae * dt * dt;
+    vn += an * dt;
+    ve += ae * dt;
+    if (k % 10 == 0) kf.predict(0.1f, (float)(0.7 * an), (float)(0.7 * ae));
+    if (k == pos_due) kf.update_position((float)fix_n, (float)fix_e, use == Use::kPositionsAsNow ? 0.0f : 0.16f);
+    if (k == vel_due && use == Use::kVelocityAsNow) kf.update_velocity((float)fix_vn, (float)fix_ve);
+    if (k == vel_due && use == Use::kVelocityOfTheEpoch) kf.update_fix_velocity((float)fix_vn, (float)fix_ve);
+    if (t > 20.0) {
+      sum += (kf.north_m() - n) * (kf.north_m() - n) + (kf.east_m() - e) * (kf.east_m() - e);
+      ++count;
+    }
+  }
+  return std::sqrt(sum / count);
+}
+
+TEST(GpsKalman, TheEpochsVelocityKeepsALateFilterOnTheTrack) {
+  for (unsigned seed : {1u, 2u, 3u, 4u, 5u}) {
+    const double as_now = fly_legs(Use::kPositionsAsNow, seed);
+    const double late = fly_legs(Use::kPositionsLate, seed);
+    const double vel_now = fly_legs(Use::kVelocityAsNow, seed);
+    const double vel_epoch = fly_legs(Use::kVelocityOfTheEpoch, seed);
+    printf(
+        "seed %u: RMS horizontal error, positions as of now %.2f m, positions 0.16 s late %.2f m, + RMC velocity "
+        "as of now %.2f m, + RMC velocity of its epoch %.2f m\n",
+        seed, as_now, late, vel_now, vel_epoch);
+    EXPECT_LT(late, as_now * 1.02);
+    EXPECT_LT(vel_epoch, 0.75 * as_now);
+    EXPECT_LT(vel_epoch, vel_now);
+  }
+}
+
 TEST(GpsKalman, GatesAJumpAndRestartsAfterARunOfThem) {
   nav::KalmanConfig cfg;
   cfg.max_rejections = 3;
