@@ -129,6 +129,8 @@ class Mission {
 };
 
 // ---- navigator ---------------------------------------------------------------------------------
+constexpr float kMinReachFraction = 0.2f;  // of the acceptance radius, whatever the margin
+
 struct NavConfig {
   float position_gain_1_s = 0.5f;       // speed demand per metre, close to the target
   float max_speed_m_s = 3.0f;           // horizontal speed limit
@@ -142,6 +144,11 @@ struct NavConfig {
   float declination_rad = 0.0f;        // true heading = compass (magnetic) heading + this
   bool face_waypoint = true;           // turn the nose towards the waypoint in a mission
   float face_min_distance_m = 3.0f;    // closer than this the bearing is noise: stop turning
+  // A waypoint is reached when the estimate is within its acceptance radius less this margin (at
+  // least kMinReachFraction of the radius): the GPS's slowly wandering error is in the estimate
+  // too, so an estimate at the radius puts the craft anywhere within the radius +- that error.
+  // 2.4 m: twice the estimate's RMS error in quad-sitl's mission (1.2-1.3 m; docs/flight-test.md).
+  float reach_margin_m = 2.4f;
   float gravity_m_s2 = 9.80665f;
 };
 

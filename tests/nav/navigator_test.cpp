@@ -116,6 +116,85 @@ TEST(Navigator, HeadingErrorUsesTheDeclination) {
   EXPECT_NEAR(navigator.update(in, 0.01f).heading_error_rad, 0.0, 1e-5);
 }
 
+TEST(Navigator, AWaypointIsReachedInsideItsRadiusByTheMargin) {
+  Flight f;
+  f.add(10, 0, 3.0f);
+  f.add(10, 10, 1.0f);  // a radius below the margin: reached at kMinReachFraction of it
+  f.add(0, 0, 3.0f);
+  nav::NavConfig cfg;  // reach_margin_m 2.4: the 3 m waypoint at 0.6 m
+  nav::Navigator navigator(cfg);
+  ASSERT_TRUE(navigator.start_mission(f.mission, f.frame));
+  nav::NavInput in = {7.5f, 0, 0, 0, 0, true};  // 2.5 m short: inside the radius, not the margin
+  EXPECT_EQ(navigator.update(in, 0.1f).waypoint, 0);
+  in.north_m = 9.5f;
+  EXPECT_EQ(navigator.update(in, 0.1f).waypoint, 1);  // 0.5 m
+  in = {10.0f, 9.75f, 0, 0, 0, true};
+  EXPECT_EQ(navigator.update(in, 0.1f).waypoint, 1);  // 0.25 m of a 1 m radius: > 0.2 m
+  in.east_m = 9.85f;
+  EXPECT_EQ(navigator.update(in, 0.1f).waypoint, 2);
+  cfg.reach_margin_m = 0.0f;  // the radius itself
+  navigator.configure(cfg);
+  ASSERT_TRUE(navigator.start_mission(f.mission, f.frame));
+  in = {7.5f, 0, 0, 0, 0, true};
+  EXPECT_EQ(navigator.update(in, 0.1f).waypoint, 1);
+}
+
+// The square of quad-sitl's mission (20 m, 3 m radii) flown through the whole chain as in the
+// firmware: 1 Hz fixes carrying the simulated EM-406a's slowly wandering error (per axis a
+// first-order process, 1.4 m, about 10 s, which no filter takes out), the position 0.16 s and
+// the velocity 0.42 s late, the acceleration input short of the truth (0.7 x), GpsKalman at
+// 10 Hz, the navigator at 100 Hz. Returns how many of the four the true track missed.
+int true_misses(float margin_m, unsigned seed) {
+  Flight f;
+  const double wp[4][2] = {{20, 0}, {20, 20}, {0, 20}, {0, 0}};
+  for (const auto& w : wp) f.add(w[0], w[1], 3.0f);
+  nav::NavConfig cfg;
+  cfg.reach_margin_m = margin_m;
+  nav::Navigator navigator(cfg);
+  if (!navigator.start_mission(f.mission, f.frame)) return 4;
+  nav::GpsKalman kf;
+  PointMass q;
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> unit(0.0, 1.0);
+  double wn = 1.4 * unit(rng), we = 1.4 * unit(rng);
+  double fix[4] = {};  // the epoch's position and velocity, on the wire
+  double closest[4] = {1e9, 1e9, 1e9, 1e9};
+  for (int k = 0; k < 100 * 100; ++k) {
+    if (k % 100 == 0) {
+      wn = 0.9 * wn + 0.6 * unit(rng);
+      we = 0.9 * we + 0.6 * unit(rng);
+      fix[0] = q.n + wn, fix[1] = q.e + we, fix[2] = q.vn, fix[3] = q.ve;
+    }
+    if (k % 100 == 16) kf.update_position((float)fix[0], (float)fix[1], 0.16f);
+    if (k % 100 == 42) kf.update_fix_velocity((float)fix[2], (float)fix[3]);
+    const nav::NavInput in = {kf.north_m(), kf.east_m(), kf.north_m_s(), kf.east_m_s(), (float)q.yaw, kf.initialized()};
+    const nav::NavOutput out = navigator.update(in, 0.01f);
+    const double vn0 = q.vn, ve0 = q.ve;
+    q.step(out, 0.01);
+    if (k % 10 == 0) kf.predict(0.1f, (float)(0.7 * (q.vn - vn0) / 0.01), (float)(0.7 * (q.ve - ve0) / 0.01));
+    for (int i = 0; i < 4; ++i) closest[i] = std::min(closest[i], std::hypot(q.n - wp[i][0], q.e - wp[i][1]));
+    if (out.mission_done) break;
+  }
+  return (int)std::count_if(closest, closest + 4, [](double d) { return d > 3.0; });
+}
+
+// What the margin buys, and what it cannot: the wander is in every fix, so the true track is
+// off the estimate by up to its size whatever the navigator does (docs/flight-test.md).
+TEST(Navigator, TheMarginKeepsMoreTruePassesInsideTheRadiusOnAWanderingGps) {
+  int at_radius = 0, with_margin = 0, missions_at_radius = 0, missions_with_margin = 0;
+  for (unsigned seed = 1; seed <= 20; ++seed) {
+    const int a = true_misses(0.0f, seed), m = true_misses(2.4f, seed);
+    at_radius += a, with_margin += m;
+    missions_at_radius += a == 0, missions_with_margin += m == 0;
+  }
+  printf(
+      "20 missions of 4 waypoints (3 m radius) on a GPS wandering 1.4 m per axis: true passes outside the radius "
+      "%d of 80 when reached at the radius (%d missions of 20 all inside), %d of 80 with the 2.4 m margin (%d of 20)\n",
+      at_radius, missions_at_radius, with_margin, missions_with_margin);
+  EXPECT_LE(2 * with_margin, at_radius);
+  EXPECT_GE(missions_with_margin, 15);
+}
+
 // Flies a square mission and records when each waypoint is sequenced.
 TEST(Navigator, ReachesAndSequencesWaypointsOnAPointMass) {
   Flight f;
