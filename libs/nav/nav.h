@@ -99,8 +99,8 @@ class GpsKalman {
   KalmanConfig config_;
   Axis n_ = {0, 0};
   Axis e_ = {0, 0};
-  float p00_ = 0, p01_ = 0, p11_ = 0;  // covariance [[p00, p01], [p01, p11]], m and m/s
-  float accel_n_m_s2_ = 0, accel_e_m_s2_ = 0;  // the last acceleration input
+  float p00_ = 0, p01_ = 0, p11_ = 0;                // covariance [[p00, p01], [p01, p11]], m and m/s
+  float accel_n_m_s2_ = 0, accel_e_m_s2_ = 0;        // the last acceleration input
   float since_fix_n_m_s_ = 0, since_fix_e_m_s_ = 0;  // velocity change since the last fix's epoch
   bool initialized_ = false;
   uint8_t rejections_ = 0;

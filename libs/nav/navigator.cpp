@@ -114,8 +114,9 @@ NavOutput Navigator::update(const NavInput& in, float dt_s) {
   float dn = target_n_ - in.north_m;
   float de = target_e_ - in.east_m;
   float distance = sqrtf(dn * dn + de * de);
-  const float reach_m = radius_m_ - config_.reach_margin_m;
-  if (mode_ == Mode::kMission && distance <= (reach_m > kMinReachFraction * radius_m_ ? reach_m : kMinReachFraction * radius_m_)) {
+  float reach_m = radius_m_ - config_.reach_margin_m;
+  if (reach_m < kMinReachFraction * radius_m_) reach_m = kMinReachFraction * radius_m_;
+  if (mode_ == Mode::kMission && distance <= reach_m) {
     if (index_ + 1 < mission_->count()) {
       activate((uint8_t)(index_ + 1));
       dn = target_n_ - in.north_m;

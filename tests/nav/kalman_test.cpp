@@ -236,7 +236,7 @@ double fly_legs(Use use, unsigned seed) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> unit(0.0, 1.0);
   double n = 0, e = 0, vn = 0, ve = 0, gn = 0, ge = 0;  // truth and the receiver's wandering error
-  double fix_n = 0, fix_e = 0, fix_vn = 0, fix_ve = 0;   // the epoch's fix, in flight on the wire
+  double fix_n = 0, fix_e = 0, fix_vn = 0, fix_ve = 0;  // the epoch's fix, in flight on the wire
   int pos_due = -1, vel_due = -1;
   double sum = 0;
   int count = 0;
