@@ -59,7 +59,9 @@ void bench_gps_cases() {
   });
   g_kalman.update_position(north, east);  // initialises
   BENCH_CASE("nav.kalman_predict", 10, { g_kalman.predict(0.1f, 0.1f, -0.2f); });
-  BENCH_CASE("nav.kalman_update_position", 10, { bench::keep(g_kalman.update_position(north + 1.0f, east - 1.0f)); });
+  BENCH_CASE("nav.kalman_update_position", 10,
+             { bench::keep(g_kalman.update_position(north + 1.0f, east - 1.0f, 0.16f)); });
+  BENCH_CASE("nav.kalman_update_fix_velocity", 10, { bench::keep(g_kalman.update_fix_velocity(0.5f, -0.4f)); });
   nav::Waypoint w = {there, 10.0f, 2.0f};
   g_mission.add(w);
   g_navigator.start_mission(g_mission, g_frame);
