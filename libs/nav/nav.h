@@ -29,6 +29,14 @@ namespace nav {
 // Feed the acceleration when the navigator steers by this filter: without it the filter's
 // bandwidth is about (q/R)^(1/4) = 0.45 rad/s, slower than the navigator's velocity loop, and
 // the simulated hold wanders 9.6 m RMS instead of 4.1 m (navigator_test prints both).
+// A receiver's fix is late: it is of its epoch, and reaches the loop after the receiver's output
+// delay and the sentences' transmission (GGA ~0.15 s at 4800 baud, RMC's velocity up to ~0.9 s).
+// update_position() takes that age and compares the fix with where the filter was then;
+// update_fix_velocity() compares the epoch's velocity with the filter's velocity then (now, less
+// the acceleration input since). The velocity matters: the acceleration input is the attitude
+// estimate's, and in a manoeuvre that is short of the true tilt (0.69 x the true acceleration in
+// quad-sitl's mission), which positions once a second at 5 m sigma correct only slowly
+// (docs/flight-test.md).
 struct KalmanConfig {
   float position_sigma_m = 5.0f;    // per axis: the EM-406a's 5 m (WAAS on)
   float velocity_sigma_m_s = 0.5f;  // for update_velocity() from RMC/VTG speed and course
@@ -53,11 +61,16 @@ class GpsKalman {
 
   // Advances by dt_s (ignored unless 0 < dt_s <= 10 s). Cheap enough for every loop iteration.
   void predict(float dt_s, float accel_north_m_s2 = 0.0f, float accel_east_m_s2 = 0.0f);
-  // A position fix in the local frame. The first one initializes the filter. Non-finite input
-  // is rejected without touching the state.
-  Result update_position(float north_m, float east_m);
-  // Ground velocity (speed * cos/sin of the course). Ignored until initialized.
+  // A position fix in the local frame, age_s after its epoch (0 <= age_s <= 2 s, else taken as
+  // 0): measured against the filter's position then, pos - vel * age_s (H = [1, -age_s]). The
+  // first one initializes the filter. Non-finite input is rejected without touching the state.
+  Result update_position(float north_m, float east_m, float age_s = 0.0f);
+  // Ground velocity of now (speed * cos/sin of the course). Ignored until initialized.
   Result update_velocity(float north_m_s, float east_m_s);
+  // Ground velocity of the last position fix's epoch (RMC after GGA of the same second): measured
+  // against the filter's velocity then, the velocity now less the acceleration input since the
+  // epoch. Ignored until initialized.
+  Result update_fix_velocity(float north_m_s, float east_m_s);
 
   float north_m() const { return n_.pos; }
   float east_m() const { return e_.pos; }
@@ -86,7 +99,9 @@ class GpsKalman {
   KalmanConfig config_;
   Axis n_ = {0, 0};
   Axis e_ = {0, 0};
-  float p00_ = 0, p01_ = 0, p11_ = 0;  // covariance [[p00, p01], [p01, p11]], m and m/s
+  float p00_ = 0, p01_ = 0, p11_ = 0;                // covariance [[p00, p01], [p01, p11]], m and m/s
+  float accel_n_m_s2_ = 0, accel_e_m_s2_ = 0;        // the last acceleration input
+  float since_fix_n_m_s_ = 0, since_fix_e_m_s_ = 0;  // velocity change since the last fix's epoch
   bool initialized_ = false;
   uint8_t rejections_ = 0;
   uint16_t total_rejections_ = 0;
@@ -114,6 +129,8 @@ class Mission {
 };
 
 // ---- navigator ---------------------------------------------------------------------------------
+constexpr float kMinReachFraction = 0.2f;  // of the acceptance radius, whatever the margin
+
 struct NavConfig {
   float position_gain_1_s = 0.5f;       // speed demand per metre, close to the target
   float max_speed_m_s = 3.0f;           // horizontal speed limit
@@ -127,6 +144,11 @@ struct NavConfig {
   float declination_rad = 0.0f;        // true heading = compass (magnetic) heading + this
   bool face_waypoint = true;           // turn the nose towards the waypoint in a mission
   float face_min_distance_m = 3.0f;    // closer than this the bearing is noise: stop turning
+  // A waypoint is reached when the estimate is within its acceptance radius less this margin (at
+  // least kMinReachFraction of the radius): the GPS's slowly wandering error is in the estimate
+  // too, so an estimate at the radius puts the craft anywhere within the radius +- that error.
+  // 2.4 m: twice the estimate's RMS error in quad-sitl's mission (1.2-1.3 m; docs/flight-test.md).
+  float reach_margin_m = 2.4f;
   float gravity_m_s2 = 9.80665f;
 };
 
