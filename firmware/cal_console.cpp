@@ -128,6 +128,17 @@ void event(const calibration::Event& e, const calibration::Figures& f, const cal
       console::text_P(calibration::failure_name((calibration::Failure)e.value));
       results(e.procedure, f, c);
       break;
+    case calibration::Message::kAborted:
+      if (!e.value) break;  // "cal abort"
+      // The ESC sequence stopped by itself: every reason, and what the ESCs now get.
+      console::text_P(PSTR(":"));
+      for (uint8_t bit = 1; bit; bit = (uint8_t)(bit << 1)) {
+        if (!(e.value & bit)) continue;
+        console::text_P(PSTR(" "));
+        console::text_P(calibration::esc_stop_name(bit));
+      }
+      console::text_P(PSTR(", minimum out, nothing taught"));
+      break;
     case calibration::Message::kDone: results(e.procedure, f, c); break;
     default: break;
   }

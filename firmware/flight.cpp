@@ -216,7 +216,9 @@ calibration::Inputs cal_inputs() {
                              &g.receiver.pulses(),
                              &g.sample,
                              g.imu.fresh(),
-                             g.imu.healthy()};
+                             g.imu.healthy(),
+                             g.ch6.kill,
+                             g.ch6.channel_ok};
 }
 
 // The stored calibration into everything that uses it (at start-up and after a procedure).
@@ -410,7 +412,8 @@ void control_task() {
   g.sweep.add_to(u);
   g.doublet.add_to(u);
   g.pulses = g.mixer.mix(u, armed);
-  g.cal_session.esc_override(g.pulses, g.cal);  // the ESC range sequence (never armed)
+  // The ESC range sequence (never armed), stopped first by this iteration's kill switch and link.
+  g.cal_session.esc_override(cal_inputs(), g.pulses, g.cal);
   hal::esc::write_us(g.pulses.pulse_us);
   g.flown_sp = sp;
   g.flown_u = u;

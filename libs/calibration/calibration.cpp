@@ -268,7 +268,7 @@ QUAD_NAME(kMFaceAgain, "face already done, turn to another")
 QUAD_NAME(kMCoverage, "coverage")
 QUAD_NAME(kMCentres, "centres taken")
 QUAD_NAME(kMSticks, "move every stick to both ends, then centre, throttle down")
-QUAD_NAME(kMProps, "REMOVE THE PROPELLERS, unplug the battery, then 'cal confirm' (30 s)")
+QUAD_NAME(kMProps, "REMOVE THE PROPELLERS, unplug the battery, channel 6 to run, then 'cal confirm' (30 s)")
 QUAD_NAME(kMMax, "max out: connect the battery, after the beeps 'cal confirm' (60 s)")
 QUAD_NAME(kMMin, "min out")
 QUAD_NAME(kMDone, "done, saved")
@@ -277,11 +277,21 @@ QUAD_NAME(kMTimedOut, "timed out")
 QUAD_NAME(kMAborted, "aborted")
 QUAD_NAME(kMNotRunning, "nothing running")
 QUAD_NAME(kMDecl, "declination set, saved")
+QUAD_NAME(kMNoRadio, "refused: radio or channel 6 not seen")
+QUAD_NAME(kMKillOn, "channel 6 in kill: set it to run, then 'cal confirm'")
+
+QUAD_NAME(kSArmed, "armed")
+QUAD_NAME(kSThrottle, "throttle-up")
+QUAD_NAME(kSRadio, "radio-lost")
+QUAD_NAME(kSKillChannel, "kill-channel-lost")
+QUAD_NAME(kSKill, "kill-switch")
 #undef QUAD_NAME
 const char* const kMessageNames[] PROGMEM = {kMStarted, kMArmed,      kMThrottle,  kMBusy,     kMNoSensor, kMHold,
                                              kMMoved,   kMFace,       kMFaceAgain, kMCoverage, kMCentres,  kMSticks,
                                              kMProps,   kMMax,        kMMin,       kMDone,     kMFailed,   kMTimedOut,
-                                             kMAborted, kMNotRunning, kMDecl};
+                                             kMAborted, kMNotRunning, kMDecl,      kMNoRadio,  kMKillOn};
+const char* const kEscStopNames[] PROGMEM = {kSArmed, kSThrottle, kSRadio, kSKillChannel, kSKill};
+static_assert(sizeof(kEscStopNames) / sizeof(kEscStopNames[0]) == 5, "one name per EscStop bit");
 static_assert(sizeof(kMessageNames) / sizeof(kMessageNames[0]) == (uint8_t)Message::kCount, "one name per Message");
 static_assert(sizeof(kFailureNames) / sizeof(kFailureNames[0]) == (uint8_t)Failure::kNotLevel + 1, "one per Failure");
 static_assert(sizeof(kProcedureNames) / sizeof(kProcedureNames[0]) == (uint8_t)Procedure::kEsc + 1,
@@ -292,5 +302,10 @@ static_assert(sizeof(kProcedureNames) / sizeof(kProcedureNames[0]) == (uint8_t)P
 const char* procedure_name(Procedure p) { return progmem_name(kProcedureNames, (uint8_t)p); }
 const char* failure_name(Failure f) { return progmem_name(kFailureNames, (uint8_t)f); }
 const char* message_name(Message m) { return progmem_name(kMessageNames, (uint8_t)m); }
+const char* esc_stop_name(uint8_t bit) {
+  uint8_t i = 0;
+  while (i < 7 && !(bit & (1u << i))) ++i;
+  return progmem_name(kEscStopNames, i);
+}
 
 }  // namespace calibration

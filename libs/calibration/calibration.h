@@ -37,9 +37,13 @@
 // - ESC throttle range: the standard sequence, console only: the warning (propellers off,
 //   battery out) and a "cal confirm" within 30 s; then the maximum pulse on all four outputs
 //   until the battery is connected, the ESCs have beeped and "cal confirm" comes (60 s at
-//   most, then the minimum and a failure); then the minimum for 4 s and done. Never armed, never
-//   with the throttle stick up (refused at the start; the stick raised during the sequence
-//   puts out the minimum at once and aborts).
+//   most, then the minimum and a failure); then the minimum for 4 s and done. The kill switch
+//   wins over all of it: the sequence starts with channel 6 where the pilot keeps it on the
+//   ground (kill), the confirmation needs it in run, and once it has been seen in run, channel 6
+//   back in kill, the radio link or channel 6 lost, the throttle stick raised or the craft armed
+//   stops the sequence at once (esc_stops(): the minimum from the same loop iteration on,
+//   nothing taught, the reason on the console). Refused at the start armed, with the throttle
+//   stick up or without the radio (the kill switch must be seen).
 // All: only disarmed (refused otherwise; the supervisor refuses to arm while one runs), one at
 // a time, "cal abort" stops any, each has an overall timeout.
 #pragma once
@@ -306,6 +310,8 @@ enum class Message : uint8_t {
   kAborted,
   kNotRunning,  // confirm/done/abort with nothing running
   kDeclinationSet,
+  kRefusedNoRadio,   // the ESC range needs the radio link and channel 6 (the kill switch) seen
+  kEscKillSwitchOn,  // "cal confirm" with channel 6 in kill: the sequence waits for run
   kCount,
 };
 enum class Failure : uint8_t { kNone, kImplausible, kPoorFit, kCoverage, kTooFewSamples, kMoved, kNotLevel };
@@ -328,7 +334,25 @@ struct Inputs {
   const quad::ImuSample* raw;  // before correction
   uint8_t fresh;               // quad::SensorBit updated this iteration
   uint8_t healthy;
+  // Channel 6 (receiver::KillSwitchOutput): the defaults are "not seen", which stops the ESC range.
+  bool kill = true;              // in the kill position
+  bool kill_channel_ok = false;  // channel 6's own pulses alive
 };
+
+// Why the ESC range sequence must stop now (or may not start): a bitmask, 0 = it may go on. The
+// kill switch counts once it has been seen in run during the sequence (`kill_released`): before
+// that, kill is where the pilot keeps it on the ground and the outputs are at the minimum anyway.
+// Pure: Session checks it every iteration and again right before the pulses go out.
+enum EscStop : uint8_t {
+  kEscStopArmed = 1u << 0,
+  kEscStopThrottleUp = 1u << 1,
+  kEscStopRadioLost = 1u << 2,        // the stick link lost: neither the stick nor the switch is seen
+  kEscStopKillChannelLost = 1u << 3,  // channel 6 itself silent: the kill switch is not seen
+  kEscStopKillSwitch = 1u << 4,       // channel 6 in kill (after it was seen in run)
+};
+uint8_t esc_stops(const Inputs& in, bool kill_released);
+// "armed", "throttle-up", "radio-lost", "kill-channel-lost", "kill-switch" (program memory).
+const char* esc_stop_name(uint8_t bit);
 
 struct Figures {   // of the last finished procedure, for the console
   float residual;  // six-position: m/s^2; compass: fraction of the field
@@ -340,9 +364,10 @@ struct Figures {   // of the last finished procedure, for the console
 
 class Session {
  public:
-  // Starts `p` (gesture, console, later MAVLink's PREFLIGHT_CALIBRATION). Refused (an event
-  // says why) when armed, busy, the throttle is up (ESC range) or the sensor is missing.
-  void start(Procedure p, const Inputs& in);
+  // Starts `p` (gesture, console, MAVLink's PREFLIGHT_CALIBRATION). Refused (an event says why)
+  // when armed, busy, the throttle is up or the radio is not seen (ESC range) or the sensor is
+  // missing. True: it started.
+  bool start(Procedure p, const Inputs& in);
   void command(const Command& c, const Inputs& in, Calibration& cal);
   // One loop iteration. Results go into `cal` (only on success); changed() then says to save.
   void update(const Inputs& in, Calibration& cal);
@@ -350,7 +375,9 @@ class Session {
   bool active() const { return procedure_ != Procedure::kNone; }
   Procedure procedure() const { return procedure_; }
   // The ESC outputs while the ESC procedure runs (true: use `pulses` instead of the mixer's).
-  bool esc_override(quad::MotorPulses& pulses, const Calibration& cal) const;
+  // Checks esc_stops() on `in` first (the kill switch read this iteration stops the sequence
+  // before its pulses go out: false, the mixer's disarmed minimum).
+  bool esc_override(const Inputs& in, quad::MotorPulses& pulses, const Calibration& cal);
   // Events in order, up to kQueue pending (older ones are dropped when full).
   bool next_event(Event& e);
   bool take_changed() {
@@ -377,9 +404,14 @@ class Session {
   void update_compass(const Inputs& in, Calibration& cal, bool finish_now);
   void update_rc(const Inputs& in, Calibration& cal, bool finish_now);
   void update_esc(const Inputs& in, Calibration& cal, bool confirm);
+  bool esc_guard(const Inputs& in);  // false: stopped (esc_stops())
   void finish_rc(Calibration& cal);
 
   enum class EscStep : uint8_t { kConfirm, kMax, kMin };
+  struct Esc {
+    EscStep step;
+    bool kill_released;  // channel 6 seen in run since the start
+  };
   // One procedure at a time: their working sums share the RAM.
   struct Six {  // also the level's (faces unused)
     StillWindow still;
@@ -403,8 +435,8 @@ class Session {
     Six six;
     Compass compass;
     Rc rc;
-    EscStep esc;
-    Work() : esc(EscStep::kConfirm) {}
+    Esc esc;
+    Work() : esc{EscStep::kConfirm, false} {}
   };
   Work w_;
   Procedure procedure_ = Procedure::kNone;

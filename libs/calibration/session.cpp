@@ -37,8 +37,24 @@ void Session::finish(Message m, Failure f) {
   procedure_ = Procedure::kNone;
 }
 
-void Session::start(Procedure p, const Inputs& in) {
-  if (p == Procedure::kNone) return;
+uint8_t esc_stops(const Inputs& in, bool kill_released) {
+  uint8_t s = 0;
+  if (in.armed) s |= kEscStopArmed;
+  if (!in.rc_link) {
+    s |= kEscStopRadioLost;
+  } else if (!in.throttle_low) {
+    s |= kEscStopThrottleUp;
+  }
+  if (!in.kill_channel_ok) {
+    s |= kEscStopKillChannelLost;
+  } else if (in.kill && kill_released) {
+    s |= kEscStopKillSwitch;
+  }
+  return s;
+}
+
+bool Session::start(Procedure p, const Inputs& in) {
+  if (p == Procedure::kNone) return false;
   const Procedure running = procedure_;
   procedure_ = p;  // so the refusal names what was asked for
   Message refusal = Message::kCount;
@@ -46,7 +62,9 @@ void Session::start(Procedure p, const Inputs& in) {
     refusal = Message::kRefusedBusy;
   } else if (in.armed) {
     refusal = Message::kRefusedArmed;
-  } else if (p == Procedure::kEsc && in.rc_link && !in.throttle_low) {
+  } else if (p == Procedure::kEsc && (esc_stops(in, false) & (kEscStopRadioLost | kEscStopKillChannelLost))) {
+    refusal = Message::kRefusedNoRadio;
+  } else if (p == Procedure::kEsc && (esc_stops(in, false) & kEscStopThrottleUp)) {
     refusal = Message::kRefusedThrottleUp;
   } else if (((p == Procedure::kLevel || p == Procedure::kSixPosition) && !(in.healthy & quad::kSensorAccel)) ||
              (p == Procedure::kCompass && !(in.healthy & quad::kSensorMag)) ||
@@ -56,7 +74,7 @@ void Session::start(Procedure p, const Inputs& in) {
   if (refusal != Message::kCount) {
     emit(refusal);
     procedure_ = running;
-    return;
+    return false;
   }
   started_ms_ = step_ms_ = in.now_ms;
   w_.six.still.restart();
@@ -67,12 +85,13 @@ void Session::start(Procedure p, const Inputs& in) {
     case Procedure::kTransmitter:
       for (ChannelRange& r : w_.rc.range) r = {0xFFFF, 0, 0};
       break;
-    case Procedure::kEsc: w_.esc = EscStep::kConfirm; break;
+    case Procedure::kEsc: w_.esc = Esc{EscStep::kConfirm, false}; break;
     default: break;
   }
   emit(Message::kStarted);
   if (p == Procedure::kEsc) emit(Message::kEscRemoveProps);
   if (p == Procedure::kLevel || p == Procedure::kSixPosition) emit(Message::kHoldStill);
+  return true;
 }
 
 void Session::command(const Command& c, const Inputs& in, Calibration& cal) {
@@ -330,16 +349,25 @@ void Session::finish_rc(Calibration& cal) {
   finish(Message::kDone);
 }
 
+bool Session::esc_guard(const Inputs& in) {
+  if (procedure_ != Procedure::kEsc) return false;
+  if (in.kill_channel_ok && !in.kill) w_.esc.kill_released = true;
+  const uint8_t stops = esc_stops(in, w_.esc.kill_released);
+  if (!stops) return true;
+  // finish() ends the override: the mixer's disarmed minimum from this iteration on.
+  emit(Message::kAborted, stops);
+  procedure_ = Procedure::kNone;
+  return false;
+}
+
 void Session::update_esc(const Inputs& in, Calibration& cal, bool confirm) {
-  // The stick raised mid-sequence: the minimum at once (finish() stops the override), abort.
-  if (in.rc_link && !in.throttle_low) {
-    finish(Message::kAborted);
-    return;
-  }
-  switch (w_.esc) {
+  if (!esc_guard(in)) return;
+  switch (w_.esc.step) {
     case EscStep::kConfirm:
-      if (confirm) {
-        w_.esc = EscStep::kMax;
+      if (confirm && in.kill) {
+        emit(Message::kEscKillSwitchOn);  // the sequence waits for channel 6 in run
+      } else if (confirm) {
+        w_.esc.step = EscStep::kMax;
         step_ms_ = in.now_ms;
         emit(Message::kEscMaxConnectBattery);
       } else if (elapsed(in.now_ms, step_ms_, kEscConfirmTimeout_ms)) {
@@ -348,7 +376,7 @@ void Session::update_esc(const Inputs& in, Calibration& cal, bool confirm) {
       break;
     case EscStep::kMax:
       if (confirm) {
-        w_.esc = EscStep::kMin;
+        w_.esc.step = EscStep::kMin;
         step_ms_ = in.now_ms;
         emit(Message::kEscMin);
       } else if (elapsed(in.now_ms, step_ms_, kEscMaxTimeout_ms)) {
@@ -365,9 +393,9 @@ void Session::update_esc(const Inputs& in, Calibration& cal, bool confirm) {
   }
 }
 
-bool Session::esc_override(quad::MotorPulses& pulses, const Calibration& cal) const {
-  if (procedure_ != Procedure::kEsc) return false;
-  const uint16_t p = w_.esc == EscStep::kMax ? cal.esc_max_us : cal.esc_min_us;
+bool Session::esc_override(const Inputs& in, quad::MotorPulses& pulses, const Calibration& cal) {
+  if (!esc_guard(in)) return false;
+  const uint16_t p = w_.esc.step == EscStep::kMax ? cal.esc_max_us : cal.esc_min_us;
   for (uint16_t& q : pulses.pulse_us) q = p;
   return true;
 }

@@ -202,8 +202,12 @@ class SessionTest : public ::testing::Test {
   bool armed = false;
   bool throttle_low = true;
   bool link = true;
+  bool kill = true;  // channel 6 where the pilot keeps it on the ground
+  bool kill_channel = true;
 
-  calibration::Inputs in() { return calibration::Inputs{now_ms, armed, throttle_low, link, &rx, &raw, 0x07, 0x0F}; }
+  calibration::Inputs in() {
+    return calibration::Inputs{now_ms, armed, throttle_low, link, &rx, &raw, 0x07, 0x0F, kill, kill_channel};
+  }
   void step(int n = 1) {
     for (int i = 0; i < n; ++i) {
       now_ms += 10;
@@ -220,10 +224,26 @@ class SessionTest : public ::testing::Test {
     return out;
   }
   void command(CommandKind k, Procedure p = Procedure::kNone) { s.command(Command{k, p, 0}, in(), cal); }
+  // What the ESC outputs get this iteration: 0 = the mixer's (disarmed: the minimum).
   uint16_t esc_pulse() {
     quad::MotorPulses m = {{1000, 1000, 1000, 1000}};
-    if (!s.esc_override(m, cal)) return 0;
+    if (!s.esc_override(in(), m, cal)) return 0;
     return m.pulse_us[0];
+  }
+  // The sequence up to the maximum pulse: started with channel 6 in kill, then run, confirmed.
+  void esc_to_max() {
+    kill = true;
+    s.start(Procedure::kEsc, in());
+    step(10);
+    kill = false;
+    step();
+    command(CommandKind::kConfirm);
+  }
+  // The last event's message and value.
+  calibration::Event last_event() {
+    calibration::Event e = {Procedure::kNone, Message::kCount, 0}, next;
+    while (s.next_event(next)) e = next;
+    return e;
   }
 };
 
@@ -304,11 +324,17 @@ TEST_F(SessionTest, SixPositionCapturesEachFaceOnceAndFits) {
 }
 
 TEST_F(SessionTest, EscSequenceNeedsConfirmationsAndPutsMaxThenMin) {
-  s.start(Procedure::kEsc, in());
+  s.start(Procedure::kEsc, in());  // channel 6 in kill, as on the ground
   EXPECT_NE(events().find("REMOVE THE PROPELLERS"), std::string::npos);
   EXPECT_EQ(esc_pulse(), 1000);  // nothing before the confirmation
   step(100);
   EXPECT_EQ(esc_pulse(), 1000);
+  command(CommandKind::kConfirm);  // still in kill: refused, the sequence waits
+  EXPECT_EQ(events(), "channel 6 in kill: set it to run, then 'cal confirm';");
+  EXPECT_EQ(esc_pulse(), 1000);
+  EXPECT_TRUE(s.active());
+  kill = false;
+  step();
   command(CommandKind::kConfirm);
   EXPECT_EQ(esc_pulse(), 2000);
   step(500);
@@ -323,19 +349,126 @@ TEST_F(SessionTest, EscSequenceNeedsConfirmationsAndPutsMaxThenMin) {
   EXPECT_TRUE(cal.done & calibration::kDoneEsc);
 }
 
+TEST_F(SessionTest, EscStopsFromTheInputsAlone) {
+  using calibration::esc_stops;
+  calibration::Inputs i = in();
+  i.kill = false;
+  EXPECT_EQ(esc_stops(i, true), 0);
+  EXPECT_EQ(esc_stops(i, false), 0);
+  i.kill = true;  // kill: a stop once channel 6 was seen in run, not before
+  EXPECT_EQ(esc_stops(i, false), 0);
+  EXPECT_EQ(esc_stops(i, true), calibration::kEscStopKillSwitch);
+  i.kill = false;
+  i.kill_channel_ok = false;  // channel 6 silent: the kill switch cannot be seen, whatever it last said
+  EXPECT_EQ(esc_stops(i, false), calibration::kEscStopKillChannelLost);
+  i.kill = true;
+  EXPECT_EQ(esc_stops(i, true), calibration::kEscStopKillChannelLost);
+  i = in();
+  i.kill = false;
+  i.rc_link = false;  // the stick link lost (whatever the throttle flag says)
+  i.throttle_low = false;
+  EXPECT_EQ(esc_stops(i, true), calibration::kEscStopRadioLost);
+  i.rc_link = true;
+  EXPECT_EQ(esc_stops(i, true), calibration::kEscStopThrottleUp);
+  i.throttle_low = true;
+  i.armed = true;
+  EXPECT_EQ(esc_stops(i, true), calibration::kEscStopArmed);
+  // Inputs that leave channel 6 out say "not seen": no ESC range.
+  calibration::Inputs bare = {0, false, true, true, &rx, &raw, 0x07, 0x0F};
+  EXPECT_NE(esc_stops(bare, false) & calibration::kEscStopKillChannelLost, 0);
+  EXPECT_STREQ(calibration::esc_stop_name(calibration::kEscStopKillSwitch), "kill-switch");
+  EXPECT_STREQ(calibration::esc_stop_name(calibration::kEscStopRadioLost), "radio-lost");
+}
+
+TEST_F(SessionTest, EscNeverStartsWithoutTheRadioOrChannelSix) {
+  link = false;
+  EXPECT_FALSE(s.start(Procedure::kEsc, in()));
+  EXPECT_EQ(events(), "refused: radio or channel 6 not seen;");
+  link = true;
+  kill_channel = false;
+  EXPECT_FALSE(s.start(Procedure::kEsc, in()));
+  EXPECT_EQ(events(), "refused: radio or channel 6 not seen;");
+  kill_channel = true;
+  EXPECT_TRUE(s.start(Procedure::kEsc, in()));
+}
+
+// The kill switch engaged at each step (after it was seen in run): the override ends in the same
+// iteration (esc_override() checks before it writes), nothing is taught, the reason is given.
+TEST_F(SessionTest, EscKillSwitchAbortsAtEveryStep) {
+  for (int at = 0; at < 3; ++at) {
+    SCOPED_TRACE(at);
+    s = calibration::Session();
+    cal = fresh_record();
+    kill = true;
+    s.start(Procedure::kEsc, in());
+    step(10);
+    kill = false;
+    step();
+    if (at >= 1) command(CommandKind::kConfirm);
+    if (at >= 2) {
+      step(300);
+      command(CommandKind::kConfirm);
+    }
+    ASSERT_EQ(esc_pulse(), at == 1 ? 2000 : 1000);
+    ASSERT_TRUE(s.active());
+    events();
+    kill = true;
+    EXPECT_EQ(esc_pulse(), 0) << "the mixer's minimum in the iteration the switch is seen";
+    EXPECT_FALSE(s.active());
+    const calibration::Event e = last_event();
+    EXPECT_EQ(e.message, Message::kAborted);
+    EXPECT_EQ(e.value, calibration::kEscStopKillSwitch);
+    step(1000);
+    EXPECT_FALSE(cal.done & calibration::kDoneEsc);
+    EXPECT_FALSE(s.take_changed());
+    command(CommandKind::kConfirm);  // a late confirmation restarts nothing
+    EXPECT_EQ(esc_pulse(), 0);
+  }
+}
+
+TEST_F(SessionTest, EscRadioLossAtTheMaximumGoesToTheMinimum) {
+  esc_to_max();
+  ASSERT_EQ(esc_pulse(), 2000);
+  link = false;  // the receiver declared the link lost (200 ms without sticks)
+  step();
+  EXPECT_FALSE(s.active());
+  EXPECT_EQ(esc_pulse(), 0);
+  EXPECT_EQ(last_event().value, calibration::kEscStopRadioLost);
+  link = true;
+  step(1000);
+  EXPECT_FALSE(cal.done & calibration::kDoneEsc);
+  // Channel 6 alone lost: the same.
+  esc_to_max();
+  ASSERT_EQ(esc_pulse(), 2000);
+  kill_channel = false;
+  EXPECT_EQ(esc_pulse(), 0);
+  EXPECT_EQ(last_event().value, calibration::kEscStopKillChannelLost);
+  // And at the minimum step: nothing taught either.
+  kill_channel = true;
+  esc_to_max();
+  command(CommandKind::kConfirm);
+  step(100);
+  link = false;
+  step();
+  link = true;
+  step(500);
+  EXPECT_FALSE(s.active());
+  EXPECT_FALSE(cal.done & calibration::kDoneEsc);
+}
+
 TEST_F(SessionTest, EscNeverWithTheThrottleUpAndAbortsWhenItGoesUp) {
   throttle_low = false;
   s.start(Procedure::kEsc, in());
   EXPECT_FALSE(s.active());
   EXPECT_EQ(events(), "refused: throttle up;");
   throttle_low = true;
-  s.start(Procedure::kEsc, in());
-  command(CommandKind::kConfirm);
+  esc_to_max();
   ASSERT_EQ(esc_pulse(), 2000);
   throttle_low = false;
   step();
   EXPECT_FALSE(s.active());
   EXPECT_EQ(esc_pulse(), 0);
+  EXPECT_EQ(last_event().value, calibration::kEscStopThrottleUp);
   EXPECT_FALSE(cal.done & calibration::kDoneEsc);
 }
 
@@ -343,14 +476,31 @@ TEST_F(SessionTest, EscTimesOutWithoutConfirmation) {
   s.start(Procedure::kEsc, in());
   step(3001);
   EXPECT_FALSE(s.active());
-  s.start(Procedure::kEsc, in());
-  command(CommandKind::kConfirm);
+  esc_to_max();
   step(5999);
   EXPECT_EQ(esc_pulse(), 2000);
   step(2);
   EXPECT_EQ(esc_pulse(), 0);
   EXPECT_NE(events().find("timed out"), std::string::npos);
   EXPECT_FALSE(cal.done & calibration::kDoneEsc);
+}
+
+// The other procedures never drive the motors, whatever channel 6 and the link do (they run with
+// the switch in kill, where the gestures start them), and the ESC stops do not concern them.
+TEST_F(SessionTest, OnlyTheEscRangeOverridesTheMotors) {
+  for (Procedure p : {Procedure::kLevel, Procedure::kSixPosition, Procedure::kCompass, Procedure::kTransmitter}) {
+    SCOPED_TRACE((int)p);
+    s = calibration::Session();
+    ASSERT_TRUE(s.start(p, in()));
+    for (int k = 0; k < 4; ++k) {
+      kill = k & 1;
+      link = k & 2;
+      step();
+      EXPECT_EQ(esc_pulse(), 0);
+    }
+    link = true;
+    kill = true;
+  }
 }
 
 TEST_F(SessionTest, TransmitterTakesCentresThenEnds) {

@@ -155,6 +155,13 @@ TEST(FirmwareCalibration, EscRangeFromTheConsoleDrivesMaxThenMinOnTheMotorPins) 
   f.run_s(0.3);
   EXPECT_NE(f.console.find("REMOVE THE PROPELLERS"), std::string::npos) << f.console;
   EXPECT_TRUE(f.all_pulses(1000)) << "nothing before the confirmation";
+  f.type("cal confirm");  // channel 6 still in kill: the sequence waits
+  f.run_s(0.1);
+  EXPECT_NE(f.console.find("cal esc: channel 6 in kill: set it to run"), std::string::npos) << f.console;
+  EXPECT_TRUE(f.all_pulses(1000));
+  f.rc[5] = kHigh;  // run: an arm request, refused while calibrating
+  f.run_s(0.2);
+  EXPECT_EQ(f.state(), safety::State::kDisarmed);
   f.type("cal confirm");
   f.run_s(0.1);
   EXPECT_TRUE(f.all_pulses(2000)) << f.pulse_us(0);
@@ -177,19 +184,115 @@ TEST(FirmwareCalibration, EscRangeFromTheConsoleDrivesMaxThenMinOnTheMotorPins) 
   EXPECT_NE(f.console.find("arming refused: accel-not-calibrated\r\n"), std::string::npos) << f.console;
 }
 
-TEST(FirmwareCalibration, EscSequenceStopsAtOnceWhenTheThrottleComesUp) {
-  Field f;
+// `cal esc`, channel 6 to run, `cal confirm`: the maximum on the pins.
+void esc_at_max(Field& f) {
   f.power_up();
-  f.run_s(1.0);
+  f.run_s(5.0);  // past the boot grace: a calibrated board would arm if the session let it
   f.type("cal esc");
   f.run_s(0.2);
+  f.rc[5] = kHigh;
+  f.run_s(0.2);
+  ASSERT_EQ(f.state(), safety::State::kDisarmed);
   f.type("cal confirm");
   f.run_s(0.1);
-  ASSERT_TRUE(f.all_pulses(2000));
+  ASSERT_TRUE(f.all_pulses(2000)) << f.console;
+}
+
+// The stored record: the ESC range not taught.
+void nothing_taught(Field& f) {
+  f.run_s(5.0);
+  EXPECT_FALSE(flight::status().calibrating);
+  EXPECT_FALSE(flight::status().calibration_saving);
+  calibration::Calibration c;
+  ASSERT_EQ(f.stored(c), storage::Status::kOk);
+  EXPECT_EQ(c.done, Field::bench_calibration().done) << "the record is the bench's, untouched";
+}
+
+TEST(FirmwareCalibration, EscSequenceStopsAtOnceWhenTheThrottleComesUp) {
+  Field f;
+  esc_at_max(f);
   f.rc[0] = 1700;
   f.run_s(0.05);  // the next receiver frame
   EXPECT_TRUE(f.all_pulses(1000));
-  EXPECT_NE(f.console.find("cal esc: aborted"), std::string::npos) << f.console;
+  EXPECT_NE(f.console.find("cal esc: aborted: throttle-up, minimum out, nothing taught"), std::string::npos)
+      << f.console;
+}
+
+// The kill switch wins: at the maximum pulse, the iteration whose radio task sees channel 6 in
+// kill puts the minimum on all four ESC pins, and nothing is taught.
+TEST(FirmwareCalibration, EscSequenceStopsInTheLoopTheKillSwitchIsSeen) {
+  Field f;
+  esc_at_max(f);
+  f.rc[5] = kLow;
+  int loops = 0;
+  while (flight::status().kill_switch != receiver::Switch::Position::kOff && loops < 20) {
+    ASSERT_TRUE(f.all_pulses(2000)) << "the maximum until the switch is seen, loop " << loops;
+    f.step();
+    ++loops;
+  }
+  ASSERT_LT(loops, 20) << "the kill switch never read kill";
+  EXPECT_TRUE(f.all_pulses(1000)) << "loop " << loops << ": " << f.pulse_us(0) << " us";
+  f.run_s(0.1);
+  EXPECT_TRUE(f.all_pulses(1000));
+  EXPECT_NE(f.console.find("cal esc: aborted: kill-switch, minimum out, nothing taught"), std::string::npos)
+      << f.console;
+  f.type("cal confirm");  // too late: nothing restarts
+  f.run_s(0.2);
+  EXPECT_TRUE(f.all_pulses(1000));
+  nothing_taught(f);
+  std::printf("kill switch at the ESC maximum: minimum on the pins in the loop it was read (%d loops after the flip)\n",
+              loops);
+}
+
+// Also at the minimum step: the kill switch ends it, the range is not stored.
+TEST(FirmwareCalibration, EscKillSwitchAtTheMinimumStepTeachesNothing) {
+  Field f;
+  esc_at_max(f);
+  f.type("cal confirm");
+  f.run_s(1.0);
+  ASSERT_TRUE(f.all_pulses(1000));
+  ASSERT_TRUE(flight::status().calibrating);
+  f.rc[5] = kLow;
+  f.run_s(0.1);
+  EXPECT_FALSE(flight::status().calibrating);
+  EXPECT_NE(f.console.find("cal esc: aborted: kill-switch"), std::string::npos) << f.console;
+  nothing_taught(f);
+}
+
+// The transmitter switched off at the maximum: the receiver declares the link lost (200 ms) and
+// the pins go to the minimum, not stay at the maximum.
+TEST(FirmwareCalibration, EscSequenceStopsWhenTheRadioIsLost) {
+  Field f;
+  esc_at_max(f);
+  f.transmitter_on = false;
+  int loops = 0;
+  while (flight::status().rc_link && loops < 100) {
+    f.step();
+    ++loops;
+  }
+  ASSERT_LT(loops, 100);
+  EXPECT_TRUE(f.all_pulses(1000)) << f.pulse_us(0) << " us";
+  EXPECT_NE(f.console.find("cal esc: aborted: radio-lost"), std::string::npos) << f.console;
+  f.transmitter_on = true;
+  nothing_taught(f);
+  // And never started without it.
+  f.transmitter_on = false;
+  f.run_s(0.5);
+  f.console.clear();
+  f.type("cal esc");
+  f.run_s(0.2);
+  EXPECT_NE(f.console.find("cal esc: refused: radio or channel 6 not seen"), std::string::npos) << f.console;
+}
+
+// Channel 6's wire off (the sticks still heard): the kill switch can no longer be seen: stop.
+TEST(FirmwareCalibration, EscSequenceStopsWhenChannelSixIsLost) {
+  Field f;
+  esc_at_max(f);
+  f.wire[5] = false;
+  f.run_s(0.4);
+  EXPECT_TRUE(flight::status().rc_link);
+  EXPECT_TRUE(f.all_pulses(1000)) << f.pulse_us(0) << " us";
+  EXPECT_NE(f.console.find("cal esc: aborted: kill-channel-lost"), std::string::npos) << f.console;
 }
 
 TEST(FirmwareCalibration, TransmitterEndsFromTheConsoleChangeTheMappedSticks) {
