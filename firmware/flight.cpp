@@ -225,6 +225,7 @@ calibration::Inputs cal_inputs() {
 void apply_calibration() {
   g.corrector.configure(g.cal);
   g.sticks.configure(calibration::stick_config(g.cal, config::stick_config()));
+  g.receiver.configure(calibration::receiver_config(g.cal, config::receiver_config()));
   attitude::Estimator::Config est;
   est.heading.declination_rad = g.cal.declination_rad;  // the hard and soft iron: the corrector's
   g.estimator.configure(est);

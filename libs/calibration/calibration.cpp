@@ -44,6 +44,20 @@ stick_mapping::Config stick_config(const Calibration& c, const stick_mapping::Co
   return s;
 }
 
+receiver::Config receiver_config(const Calibration& c, const receiver::Config& base) {
+  receiver::Config r = base;
+  if (!(c.done & kDoneTransmitter)) return r;
+  for (const ChannelRange& ch : c.rc) {
+    if (ch.min_us < r.min_valid_us + kValidMargin_us) r.min_valid_us = (uint16_t)(ch.min_us - kValidMargin_us);
+    if (ch.max_us + kValidMargin_us > r.max_valid_us) r.max_valid_us = (uint16_t)(ch.max_us + kValidMargin_us);
+  }
+  const ChannelRange& throttle = c.rc[receiver::kThrottle];
+  if (base.throttle_failsafe_us) r.throttle_failsafe_us = (uint16_t)(throttle.min_us - kThrottleFailsafeMargin_us);
+  r.failsafe_us[receiver::kThrottle] = throttle.min_us;
+  for (uint8_t i = receiver::kRoll; i <= receiver::kYaw; ++i) r.failsafe_us[i] = c.rc[i].center_us;
+  return r;
+}
+
 void trim_rotation(const quad::Vec3f& up, float r[9]) {
   // Rodrigues from u to t = (0, 0, -1): k = u x t, cos = u.t; R = I + [k] + [k]^2 / (1 + cos).
   const float n = sqrtf(up.x * up.x + up.y * up.y + up.z * up.z);

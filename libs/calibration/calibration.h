@@ -52,6 +52,7 @@
 
 #include "hal/board.h"
 #include "quad_types.h"
+#include "receiver.h"
 #include "stick_mapping.h"
 #include "storage.h"
 
@@ -113,6 +114,20 @@ bool esc_ready(const Calibration& c, bool need);
 // The stick mapping with the calibrated ends and centres put in (unchanged before a transmitter
 // calibration). Dead bands, reversal and limits stay `base`'s.
 stick_mapping::Config stick_config(const Calibration& c, const stick_mapping::Config& base);
+
+// The receiver's failsafe detection from the calibrated ends (unchanged, `base`, before a
+// transmitter calibration): the throttle pulse that is the receiver's own failsafe sits
+// kThrottleFailsafeMargin_us below the measured throttle minimum (ArduPilot: FS_THR_VALUE some
+// tens of us below RC3_MIN; the paper's 1024 us minimum and its 975 us value are 49 apart), so
+// a receiver set to a throttle below the pilot's closed stick is seen as link loss at once; the
+// valid pulse range is widened (never narrowed: uncalibrated switches keep config.h's range) to
+// take every calibrated end with kValidMargin_us to spare, so a transmitter set to 125 % is not
+// lost at full stick; the values a held channel falls back to are the calibrated centres and the
+// throttle minimum. The throttle failsafe stays a valid pulse (valid margin > failsafe margin).
+constexpr uint16_t kThrottleFailsafeMargin_us = 50;
+constexpr uint16_t kValidMargin_us = 100;
+static_assert(kValidMargin_us > kThrottleFailsafeMargin_us, "the receiver's failsafe throttle must be a valid pulse");
+receiver::Config receiver_config(const Calibration& c, const receiver::Config& base);
 
 // ---- applying it ---------------------------------------------------------------------------
 // Precomputes the trim rotation (no trig in the loop). apply(): offset and scale of the

@@ -99,6 +99,9 @@ class KillSwitch {
 class Receiver {
  public:
   explicit Receiver(const Config& config = Config()) : config_(config) {}
+  // New thresholds (a transmitter calibration, calibration::receiver_config()) from the next
+  // update() on; the channels' state is kept.
+  void configure(const Config& config) { config_ = config; }
 
   // snapshot: hal::pulse_capture::read(); now_ticks: hal::clock::now_ticks() (0.5 us).
   void update(const hal::pulse_capture::Snapshot& snapshot, uint32_t now_ticks);

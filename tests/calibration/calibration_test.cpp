@@ -99,6 +99,67 @@ TEST(Record, TransmitterCalibrationReplacesTheSticksEnds) {
   EXPECT_TRUE(m.configure(s));
 }
 
+TEST(Record, TransmitterCalibrationMovesTheReceiversFailsafeThresholds) {
+  calibration::Calibration c = fresh_record();
+  const receiver::Config base;  // 900..2100 us valid, throttle failsafe below 975 us
+  c.rc[0] = {1100, 0, 1900};
+  c.rc[1] = {1100, 1490, 1900};
+  c.rc[2] = {1120, 1510, 1880};
+  c.rc[3] = {1090, 1505, 1910};
+  receiver::Config r = calibration::receiver_config(c, base);
+  EXPECT_EQ(r.throttle_failsafe_us, base.throttle_failsafe_us) << "not done: config.h's";
+  EXPECT_EQ(r.failsafe_us[1], base.failsafe_us[1]);
+  c.done |= calibration::kDoneTransmitter;
+  r = calibration::receiver_config(c, base);
+  EXPECT_EQ(r.throttle_failsafe_us, 1100 - calibration::kThrottleFailsafeMargin_us);
+  EXPECT_EQ(r.min_valid_us, base.min_valid_us) << "never narrowed";
+  EXPECT_EQ(r.max_valid_us, base.max_valid_us);
+  EXPECT_EQ(r.failsafe_us[receiver::kThrottle], 1100);
+  EXPECT_EQ(r.failsafe_us[receiver::kRoll], 1490);
+  EXPECT_EQ(r.failsafe_us[receiver::kPitch], 1510);
+  EXPECT_EQ(r.failsafe_us[receiver::kYaw], 1505);
+  EXPECT_EQ(r.failsafe_us[receiver::kKill], base.failsafe_us[receiver::kKill]);
+  EXPECT_EQ(r.hold_ms, base.hold_ms);
+  // A transmitter at 125 %: the ends beyond config.h's valid range widen it.
+  c.rc[0] = {870, 0, 2130};
+  c.rc[1] = {880, 1500, 2120};
+  r = calibration::receiver_config(c, base);
+  EXPECT_EQ(r.min_valid_us, 870 - calibration::kValidMargin_us);
+  EXPECT_EQ(r.max_valid_us, 2130 + calibration::kValidMargin_us);
+  EXPECT_EQ(r.throttle_failsafe_us, 820);
+  EXPECT_LT(r.min_valid_us, r.throttle_failsafe_us) << "the failsafe throttle stays a valid pulse";
+  // The throttle-value failsafe switched off stays off.
+  receiver::Config off = base;
+  off.throttle_failsafe_us = 0;
+  EXPECT_EQ(calibration::receiver_config(c, off).throttle_failsafe_us, 0);
+}
+
+// The receiver with the derived thresholds: a pulse of the wide transmitter is a pulse, a
+// receiver failsafe throttle just below the calibrated minimum is link loss.
+TEST(Record, TheDerivedThresholdsActInTheReceiver) {
+  calibration::Calibration c = fresh_record();
+  c.rc[0] = {1100, 0, 1900};
+  c.done |= calibration::kDoneTransmitter;
+  receiver::Receiver rx;
+  rx.configure(calibration::receiver_config(c, receiver::Config()));
+  hal::pulse_capture::Snapshot snap = {};
+  uint32_t t = 0;
+  auto frame = [&](uint16_t throttle_us) {
+    t += 22 * 2000;  // 22 ms in 0.5 us ticks
+    for (uint8_t ch = 0; ch < quad::kReceiverChannels; ++ch) {
+      snap.width_ticks[ch] = (uint16_t)((ch == 0 ? throttle_us : 1500) * 2);
+      snap.fall_ticks[ch] = t;
+      ++snap.pulse_count[ch];
+    }
+    rx.update(snap, t);
+  };
+  for (int i = 0; i < 5; ++i) frame(1100);
+  ASSERT_TRUE(rx.link_ok());
+  for (int i = 0; i < 3; ++i) frame(1040);  // above config.h's 975 us: a stick value there
+  EXPECT_TRUE(rx.throttle_failsafe());
+  EXPECT_FALSE(rx.link_ok());
+}
+
 TEST(Record, StickPlausibility) {
   EXPECT_TRUE(calibration::plausible_stick({1100, 1500, 1900}, true));
   EXPECT_FALSE(calibration::plausible_stick({1400, 1500, 1600}, true));  // barely moved

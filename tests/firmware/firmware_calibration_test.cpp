@@ -326,11 +326,25 @@ TEST(FirmwareCalibration, TransmitterEndsFromTheConsoleChangeTheMappedSticks) {
   f.rc[1] = 1900;
   f.run_s(0.2);
   EXPECT_NEAR(flight::telemetry().setpoints.roll_rad, 45.0f * kDeg, 0.5f * kDeg);
+  // The receiver's failsafe throttle now sits below the calibrated 1100 us minimum: a receiver
+  // set to put out 1040 us on loss (above config.h's 975 us) is link loss, not a closed stick.
+  f.rc[1] = 1500;
+  f.rc[0] = 1040;
+  f.run_s(0.1);
+  EXPECT_TRUE(flight::status().rc_throttle_failsafe);
+  EXPECT_FALSE(flight::status().rc_link);
+  f.rc[0] = 1100;
+  f.run_s(0.3);
+  EXPECT_TRUE(flight::status().rc_link);
   // Kept over a power cycle.
   f.eeprom = Field::Eeprom::kKeep;
   f.power_up();
+  f.rc[1] = 1900;
   f.run_s(0.5);
   EXPECT_NEAR(flight::telemetry().setpoints.roll_rad, 45.0f * kDeg, 0.5f * kDeg);
+  f.rc[0] = 1040;
+  f.run_s(0.1);
+  EXPECT_TRUE(flight::status().rc_throttle_failsafe);
 }
 
 // Body-to-earth rotations.
