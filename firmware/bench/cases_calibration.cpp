@@ -2,6 +2,8 @@
 // cases_calibration.cpp - libs/calibration (what runs every loop and what runs once per
 // procedure) and libs/storage.
 
+#include <math.h>
+
 #include "bench.h"
 #include "calibration.h"
 #include "hal/eeprom.h"
@@ -9,6 +11,11 @@
 
 namespace {
 volatile float g_v[6] = {0.21f, -0.05f, 0.43f, 0.3f, -0.2f, -9.7f};
+// "00" ... "49": the ellipsoid fit's steps, three characters each.
+#define QUAD_TEN(d) d "0\0" d "1\0" d "2\0" d "3\0" d "4\0" d "5\0" d "6\0" d "7\0" d "8\0" d "9\0"
+const char kStepNames[] PROGMEM = QUAD_TEN("0") QUAD_TEN("1") QUAD_TEN("2") QUAD_TEN("3") QUAD_TEN("4");
+#undef QUAD_TEN
+static_assert(sizeof(kStepNames) >= 3 * calibration::EllipsoidFit::kMaxSolveSteps, "a name per step");
 }  // namespace
 
 void bench_calibration_cases() {
@@ -54,14 +61,32 @@ void bench_calibration_cases() {
 
   calibration::EllipsoidFit fit;
   fit.reset();
-  // Points on a sphere-ish path, so the solve has a well-posed system to work on.
-  BENCH_CASE("calibration.ellipsoid_add", 26, {
-    const float t = (float)bench_i * 0.5f;
-    const quad::Vec3f m = {g_v[0] + 0.5f * (float)((bench_i % 3) - 1), g_v[1] + 0.4f * (float)((bench_i / 3 % 3) - 1),
-                           g_v[2] + 0.45f * (float)((bench_i / 9 % 3) - 1) + 0.01f * t};
-    fit.add(m);
-  });
+  // Points on an ellipsoid (the 26 cube directions, stretched, about a hard-iron centre, a little
+  // off the surface), so the solve runs every step of a fit that succeeds.
+  quad::Vec3f points[26];
+  for (uint8_t i = 0, k = 0; k < 27; ++k) {
+    if (k == 13) continue;
+    const float x = (float)(k % 3) - 1, y = (float)(k / 3 % 3) - 1, z = (float)(k / 9) - 1;
+    const float n = sqrtf(x * x + y * y + z * z);
+    const float off = 1.0f + 0.004f * (float)((k % 5) - 2);
+    // The centre (hard iron) well inside the ellipsoid, as on a real craft (the quadric's form
+    // x'Ax + 2v'x = 1 cannot hold an ellipsoid around a centre farther out than the field).
+    points[i++] = {0.5f * g_v[0] + 0.50f * off * x / n, 2.0f * g_v[1] + 0.42f * off * y / n,
+                   0.25f * g_v[2] + 0.46f * off * z / n};
+  }
+  BENCH_CASE("calibration.ellipsoid_add", 26, { fit.add(points[bench_i]); });
+  calibration::EllipsoidFit stepped = fit;
   BENCH_CASE("calibration.ellipsoid_solve", 1, { bench::keep(fit.solve().residual); });
+  // The same fit as the session runs it: one bounded step per loop iteration, each measured.
+  stepped.begin_solve();
+  calibration::EllipsoidFit::Result result;
+  bool done = false;
+  for (uint8_t k = 0; !done && k < calibration::EllipsoidFit::kMaxSolveSteps; ++k) {
+    BENCH_CASE_NAMED(bench::announce(PSTR("calibration.ellipsoid_step_"), &kStepNames[3 * k], PSTR(""), 1), 1,
+                     { done = stepped.solve_step(result); });
+  }
+  bench::keep(result.residual);
+  bench::keep(result.ok);
   const float sym[6] = {g_v[0] + 2.0f, 0.1f, -0.05f, 1.8f, 0.07f, 2.2f};
   float e[3], v[9];
   BENCH_CASE("calibration.symmetric_eigen", 1, {

@@ -224,16 +224,53 @@ class EllipsoidFit {
     float axis_ratio;   // longest / shortest ellipsoid axis
     bool covered;       // every raw axis range >= 1.5 ellipsoid radii
   };
-  Result solve();  // destroys the sums
+  // The fit in bounded steps, one per loop iteration (each under ~16,000 AVR cycles where the
+  // whole fit took ~154,000: quad-bench calibration.ellipsoid_step_*): begin_solve() once the
+  // samples are in, then solve_step() until it returns true with the result in `r` (at most
+  // kMaxSolveSteps calls). add() must not be called in between. Destroys the sums.
+  void begin_solve();
+  bool solve_step(Result& r);
+  bool solving() const { return step_ != kNotSolving; }
+  Result solve();  // every step at once (the same arithmetic)
+  static constexpr uint8_t kMaxSolveSteps = 9 + 2 + 2 + 1 + 3 * 8 + 7;
 
   static constexpr float kScale_gauss = 0.5f;
 
  private:
-  float ata_[45];  // upper triangle of D'D, row-major
-  float atb_[9];
+  bool fail(Result& r);
+  void scale();
+  void soft_iron();
+  void finish(Result& out);
+  static constexpr uint8_t kNotSolving = 0xFF;
+  // The sums while collecting and factorising; the eigen decomposition's working set once the
+  // residual's sums are taken (the two never live at the same time).
+  struct Sums {
+    float ata[45];  // upper triangle of D'D, row-major (L' after the factorisation)
+    float atb[9];
+  };
+  struct Decomposition {
+    float a[3][3];  // A, rotated towards its eigenvalues
+    float v[9];     // eigenvectors (columns, row-major)
+    float c[3];     // centre, scaled units
+    float s;        // 1 + c'Ac
+    float ssr;      // the algebraic residual's sum of squares
+    float ie[3];    // 1 / eigenvalues
+    float root[3];  // sqrt(eigenvalue / s): W0's eigenvalues
+    float radius;   // 1 / det(W0)^(1/3), scaled units
+    Result result;  // filled over the last steps
+  };
+  union {
+    Sums sums_;
+    Decomposition eig_;
+  };
+  float p_[9];    // the quadric's parameters (the solve's right-hand side, then its solution)
+  float inv_[9];  // 1 / L_ii
   quad::Vec3f min_, max_;
   uint32_t bins_;
   uint16_t n_;
+  uint8_t step_;  // the solve's next step, kNotSolving outside one
+  uint8_t rotation_;
+  bool rotated_;  // in this Jacobi sweep
 };
 constexpr uint8_t kMinCoverageBins = 20;  // "cal done" or the timeout fit from here on
 constexpr uint8_t kAutoFinishBins = 24;   // the procedure fits by itself from here on
@@ -389,6 +426,8 @@ class Session {
 
   bool active() const { return procedure_ != Procedure::kNone; }
   Procedure procedure() const { return procedure_; }
+  // The compass fit is running its steps (one per update(); samples are not taken meanwhile).
+  bool fitting() const { return procedure_ == Procedure::kCompass && w_.compass.fit.solving(); }
   // The ESC outputs while the ESC procedure runs (true: use `pulses` instead of the mixer's).
   // Checks esc_stops() on `in` first (the kill switch read this iteration stops the sequence
   // before its pulses go out: false, the mixer's disarmed minimum).
@@ -417,6 +456,7 @@ class Session {
   void update_level(const Inputs& in, Calibration& cal);
   void update_six(const Inputs& in, Calibration& cal);
   void update_compass(const Inputs& in, Calibration& cal, bool finish_now);
+  void step_compass(Calibration& cal);
   void update_rc(const Inputs& in, Calibration& cal, bool finish_now);
   void update_esc(const Inputs& in, Calibration& cal, bool confirm);
   bool esc_guard(const Inputs& in);  // false: stopped (esc_stops())

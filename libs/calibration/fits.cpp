@@ -19,37 +19,80 @@ float norm(const quad::Vec3f& v) { return sqrtf(v.x * v.x + v.y * v.y + v.z * v.
 // Index of (i, j), i <= j, in a row-major upper triangle of an n x n matrix.
 constexpr uint8_t upper(uint8_t i, uint8_t j, uint8_t n) { return (uint8_t)(i * n - i * (i - 1) / 2 + (j - i)); }
 
-// Solves a x = b for a symmetric positive definite a (upper triangle, n <= 9) in place by
-// Cholesky (a becomes L' in the same layout). False when a is not positive definite.
-bool cholesky_solve(float* a, float* b, uint8_t n) {
-  float inv[9];  // 1 / L_ii: a multiply where a division costs ~4 times as much on the AVR
-  for (uint8_t i = 0; i < n; ++i) {
-    for (uint8_t j = i; j < n; ++j) {
-      float s = a[upper(i, j, n)];
-      for (uint8_t k = 0; k < i; ++k) s -= a[upper(k, i, n)] * a[upper(k, j, n)];
-      if (i == j) {
-        if (!(s > 0.0f)) return false;
-        const float l = sqrtf(s);
-        a[upper(i, i, n)] = l;
-        inv[i] = 1.0f / l;
-      } else {
-        a[upper(i, j, n)] = s * inv[i];
-      }
+// Cholesky of a symmetric positive definite a (upper triangle, n <= 9) in place, one row at a
+// time (a becomes L' in the same layout; inv[i] = 1 / L_ii: a multiply where a division costs
+// ~4 times as much on the AVR). False when a is not positive definite.
+bool cholesky_row(float* a, float* inv, uint8_t i, uint8_t n) {
+  for (uint8_t j = i; j < n; ++j) {
+    float s = a[upper(i, j, n)];
+    for (uint8_t k = 0; k < i; ++k) s -= a[upper(k, i, n)] * a[upper(k, j, n)];
+    if (i == j) {
+      if (!(s > 0.0f)) return false;
+      const float l = sqrtf(s);
+      a[upper(i, i, n)] = l;
+      inv[i] = 1.0f / l;
+    } else {
+      a[upper(i, j, n)] = s * inv[i];
     }
   }
-  // L y = b (L = a' here), then L' x = y.
+  return true;
+}
+// After the factorisation: L y = b (L = a' here) in place.
+void forward_solve(const float* a, const float* inv, float* b, uint8_t n) {
   for (uint8_t i = 0; i < n; ++i) {
     float s = b[i];
     for (uint8_t k = 0; k < i; ++k) s -= a[upper(k, i, n)] * b[k];
     b[i] = s * inv[i];
   }
+}
+// Then L' x = y in place.
+void back_solve(const float* a, const float* inv, float* b, uint8_t n) {
   for (int8_t i = (int8_t)(n - 1); i >= 0; --i) {
     float s = b[i];
     for (uint8_t k = (uint8_t)(i + 1); k < n; ++k) s -= a[upper((uint8_t)i, k, n)] * b[k];
     b[i] = s * inv[i];
   }
+}
+// Solves a x = b for a symmetric positive definite a in place (b becomes x). The six-position
+// fit's (6 x 6: ~52k cycles with its quality, once); the compass steps through the same parts.
+bool cholesky_solve(float* a, float* b, uint8_t n) {
+  float inv[9];
+  for (uint8_t i = 0; i < n; ++i) {
+    if (!cholesky_row(a, inv, i, n)) return false;
+  }
+  forward_solve(a, inv, b, n);
+  back_solve(a, inv, b, n);
   return true;
 }
+
+// One Jacobi rotation of symmetric a zeroing a[p][q], accumulated into the eigenvectors v
+// (columns, row-major), with the symmetric update (Numerical Recipes' jacobi): it touches the two
+// diagonal entries and the other row's pair, not the whole matrix. False when a[p][q] was
+// already negligible at float precision (no rotation).
+bool jacobi_rotate(float a[3][3], float v[9], uint8_t p, uint8_t q) {
+  const float apq = a[p][q];
+  if (fabsf(apq) <= 1e-7f * (fabsf(a[p][p]) + fabsf(a[q][q]))) return false;
+  const float theta = (a[q][q] - a[p][p]) / (2.0f * apq);
+  const float t = (theta >= 0 ? 1.0f : -1.0f) / (fabsf(theta) + sqrtf(theta * theta + 1.0f));
+  const float c = 1.0f / sqrtf(t * t + 1.0f), sn = t * c;
+  a[p][p] -= t * apq;
+  a[q][q] += t * apq;
+  a[p][q] = a[q][p] = 0.0f;
+  const uint8_t r = (uint8_t)(3 - p - q);
+  const float arp = a[r][p], arq = a[r][q];
+  a[r][p] = a[p][r] = c * arp - sn * arq;
+  a[r][q] = a[q][r] = sn * arp + c * arq;
+  for (uint8_t k = 0; k < 3; ++k) {
+    const float vkp = v[3 * k + p], vkq = v[3 * k + q];
+    v[3 * k + p] = c * vkp - sn * vkq;
+    v[3 * k + q] = sn * vkp + c * vkq;
+  }
+  return true;
+}
+constexpr uint8_t kJacobiSweeps = 8;
+// The pairs of a cyclic sweep: (0, 1), (0, 2), (1, 2).
+uint8_t pair_p(uint8_t k) { return k < 2 ? 0 : 1; }
+uint8_t pair_q(uint8_t k) { return k == 0 ? 1 : 2; }
 
 // Adds one row to normal equations kept as an upper triangle (row-major) and a right-hand side
 // of ones: the triangle's order is the loops' order, so no index arithmetic.
@@ -221,33 +264,9 @@ void symmetric_eigen(const float s[6], float e[3], float v[9]) {
       v[3 * i + j] = i == j ? 1.0f : 0.0f;
     }
   }
-  // Cyclic Jacobi with the symmetric update (Numerical Recipes' jacobi): a rotation touches the
-  // two diagonal entries and the other row's pair, not the whole matrix (half the cycles).
-  for (uint8_t sweep = 0; sweep < 8; ++sweep) {
+  for (uint8_t sweep = 0; sweep < kJacobiSweeps; ++sweep) {
     bool rotated = false;
-    for (uint8_t p = 0; p < 2; ++p) {
-      for (uint8_t q = (uint8_t)(p + 1); q < 3; ++q) {
-        const float apq = a[p][q];
-        // Off-diagonal already negligible at float precision: no rotation.
-        if (fabsf(apq) <= 1e-7f * (fabsf(a[p][p]) + fabsf(a[q][q]))) continue;
-        rotated = true;
-        const float theta = (a[q][q] - a[p][p]) / (2.0f * apq);
-        const float t = (theta >= 0 ? 1.0f : -1.0f) / (fabsf(theta) + sqrtf(theta * theta + 1.0f));
-        const float c = 1.0f / sqrtf(t * t + 1.0f), sn = t * c;
-        a[p][p] -= t * apq;
-        a[q][q] += t * apq;
-        a[p][q] = a[q][p] = 0.0f;
-        const uint8_t r = (uint8_t)(3 - p - q);
-        const float arp = a[r][p], arq = a[r][q];
-        a[r][p] = a[p][r] = c * arp - sn * arq;
-        a[r][q] = a[q][r] = sn * arp + c * arq;
-        for (uint8_t k = 0; k < 3; ++k) {
-          const float vkp = v[3 * k + p], vkq = v[3 * k + q];
-          v[3 * k + p] = c * vkp - sn * vkq;
-          v[3 * k + q] = sn * vkp + c * vkq;
-        }
-      }
-    }
+    for (uint8_t k = 0; k < 3; ++k) rotated = jacobi_rotate(a, v, pair_p(k), pair_q(k)) || rotated;
     if (!rotated) break;
   }
   for (uint8_t i = 0; i < 3; ++i) e[i] = a[i][i];
@@ -255,18 +274,18 @@ void symmetric_eigen(const float s[6], float e[3], float v[9]) {
 
 // ---- compass ellipsoid ----------------------------------------------------------------------
 void EllipsoidFit::reset() {
-  memset(ata_, 0, sizeof ata_);
-  memset(atb_, 0, sizeof atb_);
+  memset(&sums_, 0, sizeof sums_);
   min_ = max_ = {0, 0, 0};  // set by the first sample
   bins_ = 0;
   n_ = 0;
+  step_ = kNotSolving;
 }
 
 void EllipsoidFit::add(const quad::Vec3f& m) {
   const float k = 1.0f / kScale_gauss;
   const float x = m.x * k, y = m.y * k, z = m.z * k;
   const float row[9] = {x * x, y * y, z * z, 2 * x * y, 2 * x * z, 2 * y * z, 2 * x, 2 * y, 2 * z};
-  accumulate(ata_, atb_, row, 9);
+  accumulate(sums_.ata, sums_.atb, row, 9);
   if (n_ == 0) min_ = max_ = m;
   if (n_ < 0xFFFF) ++n_;
   for (uint8_t i = 0; i < 3; ++i) {
@@ -288,77 +307,168 @@ uint8_t EllipsoidFit::coverage() const {
 }
 
 EllipsoidFit::Result EllipsoidFit::solve() {
+  begin_solve();
   Result r;
-  memset(&r, 0, sizeof r);
-  if (n_ < 10) return r;
-  float p[9];
-  memcpy(p, atb_, sizeof p);
-  // The residual needs b'p and p'(D'D)p; the latter is |L'p|^2 after the factorisation.
-  if (!cholesky_solve(ata_, p, 9)) return r;
-  float ptb = 0, ptap = 0;
-  for (uint8_t i = 0; i < 9; ++i) {
-    ptb += p[i] * atb_[i];
-    float lp = 0;
-    for (uint8_t j = i; j < 9; ++j) lp += ata_[upper(i, j, 9)] * p[j];
-    ptap += lp * lp;
+  while (!solve_step(r)) {
   }
-  const float ssr = ptap - 2.0f * ptb + (float)n_;
-  // Quadric x'Ax + 2v'x = 1 (scaled units): centre c = -A^-1 v, (x-c)'A(x-c) = 1 + c'Ac = s.
-  const float a6[6] = {p[0], p[3], p[4], p[1], p[5], p[2]};
-  float e[3], v[9];
-  symmetric_eigen(a6, e, v);
-  if (!(e[0] > 0 && e[1] > 0 && e[2] > 0)) return r;
-  // A^-1 = V diag(1/e) V'.
-  const float vv[3] = {p[6], p[7], p[8]};
-  const float ie[3] = {1.0f / e[0], 1.0f / e[1], 1.0f / e[2]};
-  float c[3] = {0, 0, 0};
-  for (uint8_t i = 0; i < 3; ++i) {
+  return r;
+}
+
+void EllipsoidFit::begin_solve() {
+  memcpy(p_, sums_.atb, sizeof p_);
+  step_ = 0;
+  rotation_ = 0;
+  rotated_ = false;
+}
+
+// The steps (quad-bench calibration.ellipsoid_step_*): the nine rows of the 9 x 9 Cholesky, the
+// two triangular solves, the residual's sums, the eigenvectors of A one Jacobi rotation at a time
+// (at most 8 sweeps of 3), the centre, and the soft iron with the checks.
+namespace {
+constexpr uint8_t kStepForward = 9, kStepBack = 10, kStepResidual = 11, kStepResidualEnd = 12, kStepEigenStart = 13,
+                  kStepRotate = 14, kStepCentre = 15;
+}  // namespace
+
+bool EllipsoidFit::solve_step(Result& r) {
+  const uint8_t step = step_;
+  if (step == kNotSolving || n_ < 10) return fail(r);
+  if (step < kStepForward) {
+    if (!cholesky_row(sums_.ata, inv_, step, 9)) return fail(r);
+  } else if (step == kStepForward) {
+    forward_solve(sums_.ata, inv_, p_, 9);
+  } else if (step == kStepBack) {
+    back_solve(sums_.ata, inv_, p_, 9);
+  } else if (step == kStepResidual || step == kStepResidualEnd) {
+    // The residual needs b'p and p'(D'D)p; the latter is |L'p|^2 after the factorisation. In two
+    // steps (rows 0..2 have 24 of the 45 products); the partial sums wait in inv_, free now.
+    float& ptb = inv_[0];
+    float& ptap = inv_[1];
+    const uint8_t first = step == kStepResidual ? 0 : 3, end = step == kStepResidual ? 3 : 9;
+    if (first == 0) ptb = ptap = 0;
+    for (uint8_t i = first; i < end; ++i) {
+      ptb += p_[i] * sums_.atb[i];
+      float lp = 0;
+      for (uint8_t j = i; j < 9; ++j) lp += sums_.ata[upper(i, j, 9)] * p_[j];
+      ptap += lp * lp;
+    }
+    if (end == 9) eig_.ssr = ptap - 2.0f * ptb + (float)n_;  // the sums are not needed from here on
+  } else if (step == kStepEigenStart) {
+    // Quadric x'Ax + 2v'x = 1 (scaled units): A's eigenvectors first.
+    const float a6[6] = {p_[0], p_[3], p_[4], p_[1], p_[5], p_[2]};
+    for (uint8_t i = 0; i < 3; ++i) {
+      for (uint8_t j = 0; j < 3; ++j) {
+        eig_.a[i][j] = sym(a6, i, j);
+        eig_.v[3 * i + j] = i == j ? 1.0f : 0.0f;
+      }
+    }
+  } else if (step == kStepRotate) {
+    const uint8_t k = (uint8_t)(rotation_ % 3);
+    if (jacobi_rotate(eig_.a, eig_.v, pair_p(k), pair_q(k))) rotated_ = true;
+    ++rotation_;
+    // A sweep without a rotation, or the last sweep: done; else the next rotation.
+    const bool sweep_end = k == 2;
+    if (!sweep_end || (rotated_ && rotation_ < 3 * kJacobiSweeps)) {
+      if (sweep_end) rotated_ = false;
+      return false;
+    }
+  } else if (step < kStepCentre + 3) {
+    // Centre c = -A^-1 v, a row a step; A^-1 = V diag(1/e) V'.
+    const uint8_t i = (uint8_t)(step - kStepCentre);
+    float* ie = eig_.ie;
+    if (i == 0) {
+      for (uint8_t k = 0; k < 3; ++k) {
+        if (!(eig_.a[k][k] > 0)) return fail(r);
+        ie[k] = 1.0f / eig_.a[k][k];
+      }
+    }
+    const float* v = eig_.v;
+    const float* vv = p_ + 6;
+    float ci = 0;
     for (uint8_t j = 0; j < 3; ++j) {
       float inv = 0;
       for (uint8_t k = 0; k < 3; ++k) inv += v[3 * i + k] * v[3 * j + k] * ie[k];
-      c[i] -= inv * vv[j];
+      ci -= inv * vv[j];
     }
+    eig_.c[i] = ci;
+  } else if (step == kStepCentre + 3) {
+    // (x-c)'A(x-c) = 1 + c'Ac = s.
+    const float a6[6] = {p_[0], p_[3], p_[4], p_[1], p_[5], p_[2]};
+    const float* c = eig_.c;
+    float cac = 0;
+    for (uint8_t i = 0; i < 3; ++i) {
+      for (uint8_t j = 0; j < 3; ++j) cac += c[i] * sym(a6, i, j) * c[j];
+    }
+    eig_.s = 1.0f + cac;
+    if (!(eig_.s > 0)) return fail(r);
+  } else if (step == kStepCentre + 4) {
+    scale();
+  } else if (step == kStepCentre + 5) {
+    soft_iron();
+  } else {
+    finish(r);
+    step_ = kNotSolving;
+    return true;
   }
-  float cac = 0;
-  for (uint8_t i = 0; i < 3; ++i) {
-    for (uint8_t j = 0; j < 3; ++j) cac += c[i] * sym(a6, i, j) * c[j];
-  }
-  const float s = 1.0f + cac;
-  if (!(s > 0)) return r;
-  // W0 = sqrt(A / s) maps the ellipsoid onto the unit sphere; W = W0 / det(W0)^(1/3) keeps the
-  // volume, so the corrected field has the ellipsoid's mean radius 1 / det(W0)^(1/3).
-  float root[3], emin = 1e30f, emax = 0;
+  ++step_;
+  return false;
+}
+
+bool EllipsoidFit::fail(Result& r) {
+  memset(&r, 0, sizeof r);
+  step_ = kNotSolving;
+  return true;
+}
+
+// W0 = sqrt(A / s) maps the ellipsoid onto the unit sphere; W = W0 / det(W0)^(1/3) keeps the
+// volume, so the corrected field has the ellipsoid's mean radius 1 / det(W0)^(1/3).
+void EllipsoidFit::scale() {
+  Result& r = eig_.result;
+  memset(&r, 0, sizeof r);
+  const float s = eig_.s;
+  float emin = 1e30f, emax = 0;
   float det = 1;
   for (uint8_t k = 0; k < 3; ++k) {
-    root[k] = sqrtf(e[k] / s);
-    det *= root[k];
-    if (e[k] < emin) emin = e[k];
-    if (e[k] > emax) emax = e[k];
+    const float e = eig_.a[k][k];
+    eig_.root[k] = sqrtf(e / s);
+    det *= eig_.root[k];
+    if (e < emin) emin = e;
+    if (e > emax) emax = e;
   }
-  const float radius = 1.0f / cbrtf(det);  // scaled units
+  eig_.radius = 1.0f / cbrtf(det);  // scaled units
+  const float* c = eig_.c;
+  r.hard_iron_gauss = {c[0] * kScale_gauss, c[1] * kScale_gauss, c[2] * kScale_gauss};
+  r.field_gauss = eig_.radius * kScale_gauss;
+  r.axis_ratio = sqrtf(emax / emin);
+  // The algebraic error of a sample is s (|W0 (x - c)|^2 - 1) ~ 2 s dr / r.
+  const float ssr = eig_.ssr;
+  r.residual = sqrtf((ssr > 0 ? ssr : 0) / (float)n_) / (2.0f * s);
+}
+
+void EllipsoidFit::soft_iron() {
+  const float* v = eig_.v;
   for (uint8_t i = 0; i < 3; ++i) {
     for (uint8_t j = i; j < 3; ++j) {
       float w = 0;
-      for (uint8_t k = 0; k < 3; ++k) w += v[3 * i + k] * root[k] * v[3 * j + k];
-      r.soft_iron[upper(i, j, 3)] = w * radius;
+      for (uint8_t k = 0; k < 3; ++k) w += v[3 * i + k] * eig_.root[k] * v[3 * j + k];
+      eig_.result.soft_iron[upper(i, j, 3)] = w * eig_.radius;
     }
   }
-  r.hard_iron_gauss = {c[0] * kScale_gauss, c[1] * kScale_gauss, c[2] * kScale_gauss};
-  r.field_gauss = radius * kScale_gauss;
-  r.axis_ratio = sqrtf(emax / emin);
-  // The algebraic error of a sample is s (|W0 (x - c)|^2 - 1) ~ 2 s dr / r.
-  r.residual = sqrtf((ssr > 0 ? ssr : 0) / (float)n_) / (2.0f * s);
+}
+
+void EllipsoidFit::finish(Result& out) {
+  Result& r = eig_.result;
+  const float* v = eig_.v;
   r.covered = true;
   for (uint8_t i = 0; i < 3; ++i) {
     // The ellipsoid's half-extent along raw axis i: sqrt(s (A^-1)_ii), in gauss.
     float inv = 0;
-    for (uint8_t k = 0; k < 3; ++k) inv += v[3 * i + k] * v[3 * i + k] * ie[k];
-    const float half = sqrtf(s * inv) * kScale_gauss;
+    for (uint8_t k = 0; k < 3; ++k) inv += v[3 * i + k] * v[3 * i + k] * eig_.ie[k];
+    const float half = sqrtf(eig_.s * inv) * kScale_gauss;
     if (get(max_, i) - get(min_, i) < 1.5f * half) r.covered = false;
   }
   r.ok = r.covered && coverage() >= kMinCoverageBins && n_ >= kMinCompassSamples && r.residual <= kMaxCompassResidual &&
          r.axis_ratio <= kMaxSoftIronRatio && r.field_gauss >= kMinField_gauss && r.field_gauss <= kMaxField_gauss;
-  return r;
+  out = r;
 }
 
 }  // namespace calibration

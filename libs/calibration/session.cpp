@@ -112,8 +112,9 @@ void Session::command(const Command& c, const Inputs& in, Calibration& cal) {
       update_esc(in, cal, true);
       break;
     case CommandKind::kDone:
-      if (procedure_ == Procedure::kCompass) update_compass(in, cal, true);
-      else if (procedure_ == Procedure::kTransmitter) update_rc(in, cal, true);
+      if (procedure_ == Procedure::kCompass) {
+        if (!w_.compass.fit.solving()) update_compass(in, cal, true);  // else the fit already runs
+      } else if (procedure_ == Procedure::kTransmitter) update_rc(in, cal, true);
       else emit(Message::kNotRunning);
       break;
     case CommandKind::kDeclination:
@@ -235,6 +236,10 @@ void Session::update_six(const Inputs& in, Calibration& cal) {
 
 void Session::update_compass(const Inputs& in, Calibration& cal, bool finish_now) {
   Compass& c = w_.compass;
+  if (c.fit.solving()) {  // the fit runs a bounded step per iteration (finishing or not)
+    step_compass(cal);
+    return;
+  }
   if (!finish_now) {
     if (!(in.fresh & quad::kSensorMag)) return;
     const quad::Vec3f m = in.raw->mag_gauss;
@@ -256,7 +261,12 @@ void Session::update_compass(const Inputs& in, Calibration& cal, bool finish_now
     finish(Message::kFailed, Failure::kTooFewSamples);
     return;
   }
-  const EllipsoidFit::Result r = c.fit.solve();
+  c.fit.begin_solve();  // the samples stop here; the fit takes the next iterations
+}
+
+void Session::step_compass(Calibration& cal) {
+  EllipsoidFit::Result r;
+  if (!w_.compass.fit.solve_step(r)) return;
   figures_.residual = r.residual;
   figures_.field_gauss = r.field_gauss;
   figures_.axis_ratio = r.axis_ratio;

@@ -564,6 +564,33 @@ TEST_F(SessionTest, OnlyTheEscRangeOverridesTheMotors) {
   }
 }
 
+// The compass fit runs a bounded step per iteration once enough of the sphere was seen: the
+// procedure stays active over those iterations (new samples are not taken), then stores.
+TEST_F(SessionTest, CompassFitsOverSeveralIterations) {
+  ASSERT_TRUE(s.start(Procedure::kCompass, in()));
+  const float hard[3] = {0.1f, -0.05f, 0.08f};
+  int fitting = 0;
+  for (int n = 0; n < 9000 && s.active(); ++n) {
+    const float t = 0.01f * (float)n;
+    // A unit direction tumbling through every attitude, on a 0.45 G sphere about the hard iron.
+    const float a = 0.9f * t, b = 1.4f * std::sin(0.37f * t);
+    raw.mag_gauss = {hard[0] + 0.45f * std::cos(b) * std::cos(a), hard[1] + 0.45f * std::cos(b) * std::sin(a),
+                     hard[2] + 0.45f * std::sin(b)};
+    now_ms += 10;
+    s.update(
+        calibration::Inputs{now_ms, armed, throttle_low, link, &rx, &raw, quad::kSensorMag, 0x0F, kill, kill_channel},
+        cal);
+    if (s.fitting()) ++fitting;
+  }
+  EXPECT_GE(fitting, 16) << "the fit is spread over loop iterations";
+  EXPECT_LT(fitting, calibration::EllipsoidFit::kMaxSolveSteps);
+  ASSERT_FALSE(s.active()) << "never finished";
+  EXPECT_TRUE(cal.done & calibration::kDoneCompass);
+  EXPECT_NEAR(cal.hard_iron_gauss.x, hard[0], 1e-3);
+  EXPECT_NEAR(cal.hard_iron_gauss.z, hard[2], 1e-3);
+  EXPECT_NEAR(s.figures().field_gauss, 0.45f, 1e-3);
+}
+
 TEST_F(SessionTest, TransmitterTakesCentresThenEnds) {
   rx.pulse_us[0] = 1080;
   rx.pulse_us[1] = 1510;

@@ -4,8 +4,13 @@
 // Each recovers the errors within the bounds docs/calibration.md states, over noise seeds.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <vector>
+
+#include <Eigen/Dense>
 
 #include "calibration.h"
 #include "gy80_bus.h"
@@ -266,3 +271,90 @@ TEST(Eigen, SymmetricEigenReconstructsTheMatrix) {
 }
 
 }  // namespace
+
+// The fit a loop iteration at a time (one bounded step per call, quad-bench measures each) gives
+// the one-shot arithmetic's result, and that is the least-squares ellipsoid a double-precision
+// solve (Eigen) finds on the same samples, within float rounding of the sums.
+TEST_F(Fits, CompassFitInStepsMatchesADoublePrecisionLeastSquaresFit) {
+  for (uint32_t seed = 1; seed <= 3; ++seed) {
+    SCOPED_TRACE(seed);
+    board.set_mag_errors(mag_errors());
+    board.mag.set_noise_gauss(0.003, seed);
+    calibration::EllipsoidFit fit;
+    fit.reset();
+    std::vector<Eigen::Vector3d> samples;
+    for (int n = 0; n < 3000; ++n) {
+      const quad::ImuSample s = sample(tumble(n * 0.01 + seed));
+      if (!(fresh_ & quad::kSensorMag)) continue;
+      fit.add(s.mag_gauss);
+      samples.emplace_back(s.mag_gauss.x, s.mag_gauss.y, s.mag_gauss.z);
+    }
+    calibration::EllipsoidFit copy = fit;
+    const calibration::EllipsoidFit::Result once = copy.solve();
+    EXPECT_FALSE(fit.solving());
+    fit.begin_solve();
+    calibration::EllipsoidFit::Result r;
+    int steps = 1;
+    while (!fit.solve_step(r)) {
+      ASSERT_TRUE(fit.solving());
+      ASSERT_LT(++steps, calibration::EllipsoidFit::kMaxSolveSteps + 1);
+    }
+    EXPECT_FALSE(fit.solving());
+    EXPECT_GE(steps, 16) << "nine Cholesky rows, the solves, at least one Jacobi sweep, the end";
+    EXPECT_EQ(0, std::memcmp(&once, &r, sizeof r)) << "the same arithmetic as in one call";
+    ASSERT_TRUE(r.ok);
+
+    // The reference: x'Ax + 2v'x = 1 by least squares in double, in the fit's scaled units.
+    const double k = calibration::EllipsoidFit::kScale_gauss;
+    Eigen::MatrixXd d((Eigen::Index)samples.size(), 9);
+    for (size_t i = 0; i < samples.size(); ++i) {
+      const Eigen::Vector3d x = samples[i] / k;
+      d.row((Eigen::Index)i) << x(0) * x(0), x(1) * x(1), x(2) * x(2), 2 * x(0) * x(1), 2 * x(0) * x(2),
+          2 * x(1) * x(2), 2 * x(0), 2 * x(1), 2 * x(2);
+    }
+    const Eigen::VectorXd ones = Eigen::VectorXd::Ones(d.rows());
+    const Eigen::VectorXd p = d.colPivHouseholderQr().solve(ones);
+    Eigen::Matrix3d a;
+    a << p(0), p(3), p(4), p(3), p(1), p(5), p(4), p(5), p(2);
+    const Eigen::Vector3d c = -a.inverse() * p.segment<3>(6);
+    const double sc = 1 + c.dot(a * c);
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(a / sc);
+    const Eigen::Matrix3d w0 =
+        es.eigenvectors() * es.eigenvalues().cwiseSqrt().asDiagonal() * es.eigenvectors().transpose();
+    const double radius = 1 / std::cbrt(w0.determinant());
+    const Eigen::Matrix3d w = w0 * radius;
+    const double residual = std::sqrt((d * p - ones).squaredNorm() / (double)d.rows()) / (2 * sc);
+    const float* got = r.soft_iron;
+    const double want[6] = {w(0, 0), w(0, 1), w(0, 2), w(1, 1), w(1, 2), w(2, 2)};
+    for (int i = 0; i < 6; ++i) EXPECT_NEAR(got[i], want[i], 2e-4) << "soft iron " << i;
+    EXPECT_NEAR(r.hard_iron_gauss.x, c(0) * k, 2e-5);
+    EXPECT_NEAR(r.hard_iron_gauss.y, c(1) * k, 2e-5);
+    EXPECT_NEAR(r.hard_iron_gauss.z, c(2) * k, 2e-5);
+    EXPECT_NEAR(r.field_gauss, radius * k, 2e-5);
+    EXPECT_NEAR(r.residual, residual, 0.1 * residual) << "the residual is a difference of large sums in float";
+    std::printf("seed %u: %d steps; float vs double: hard iron %.2g G, soft iron %.2g, residual %.4f vs %.4f\n", seed,
+                steps,
+                std::max({std::fabs(r.hard_iron_gauss.x - c(0) * k), std::fabs(r.hard_iron_gauss.y - c(1) * k),
+                          std::fabs(r.hard_iron_gauss.z - c(2) * k)}),
+                std::fabs(got[0] - want[0]) + std::fabs(got[1] - want[1]) + std::fabs(got[3] - want[3]),
+                (double)r.residual, residual);
+  }
+}
+
+// Too few samples, or an ellipsoid that is no ellipsoid: the steps end at once with a refusal.
+TEST_F(Fits, CompassFitInStepsEndsOnBadData) {
+  calibration::EllipsoidFit fit;
+  fit.reset();
+  for (int i = 0; i < 5; ++i) fit.add({0.1f * i, 0, 0});
+  fit.begin_solve();
+  calibration::EllipsoidFit::Result r;
+  EXPECT_TRUE(fit.solve_step(r));
+  EXPECT_FALSE(r.ok);
+  fit.reset();
+  for (int i = 0; i < 200; ++i) fit.add({0.3f, 0.01f * (float)(i % 7), 0.2f});  // a line: singular sums
+  fit.begin_solve();
+  int steps = 1;
+  while (!fit.solve_step(r)) ++steps;
+  EXPECT_FALSE(r.ok);
+  EXPECT_LE(steps, 9) << "the factorisation stops at the first non-positive pivot";
+}
