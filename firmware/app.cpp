@@ -60,7 +60,7 @@ const char kNameReportFlight[] PROGMEM = "report-flight";
 const char kNameReportSafety[] PROGMEM = "report-safety";
 const char kNameReportLoop[] PROGMEM = "report-loop";
 const char kNameReportLog[] PROGMEM = "report-log";
-const sched::TaskSpec kTasks[] = {
+const sched::TaskSpec kTasks[] PROGMEM = {
     {flight::sensors_task, config::kLoopHz, 3500, kNameSensors},  // 2,659 us worst: bursts read before the tick
     {flight::radio_task, config::kLoopHz, 700, kNameRadio},       // 479 us worst: edges decoded here
     {flight::control_task, config::kLoopHz, 2500, kNameControl},

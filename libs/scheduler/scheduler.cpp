@@ -1,6 +1,10 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "scheduler.h"
 
+#include <string.h>
+
+#include "hal/progmem.h"
+
 namespace sched {
 
 void LoopStats::record(uint32_t busy_cycles, uint16_t ticks_seen) {
@@ -33,7 +37,9 @@ Scheduler::Error Scheduler::init(const TaskSpec* tasks, TaskStats* stats, uint8_
   if (count > kMaxTasks) return Error::kTooManyTasks;
   if (loop_hz == 0) return Error::kRateZero;
   for (uint8_t i = 0; i < count; ++i) {
-    uint16_t rate = tasks[i].rate_hz;
+    TaskSpec spec;
+    memcpy_P(&spec, &tasks[i], sizeof spec);
+    uint16_t rate = spec.rate_hz;
     if (rate == 0) return Error::kRateZero;
     if (rate > loop_hz || loop_hz % rate != 0) return Error::kRateDoesNotDivide;
     divider_[i] = (uint16_t)(loop_hz / rate);
@@ -66,15 +72,24 @@ void Scheduler::run_tick(TickClock clock, uint16_t slow_deadline_us) {
     }
     countdown_[i] = (uint16_t)(divider_[i] - 1 - waited_[i]);
     waited_[i] = 0;
+    // Two words out of program memory (a whole TaskSpec copy would cost ~40 cycles a task).
+    void (*run)() = (void (*)())pgm_read_ptr(&tasks_[i].run);
+    const uint16_t budget_us = pgm_read_word(&tasks_[i].budget_us);
     uint32_t t0 = clock();
-    tasks_[i].run();
+    run();
     uint32_t us = (clock() - t0) >> 1;
     s.last_us = us > 0xFFFF ? 0xFFFF : (uint16_t)us;
     if (s.last_us > s.max_us) s.max_us = s.last_us;
-    if (us > tasks_[i].budget_us && s.overruns != 0xFFFF) ++s.overruns;
+    if (us > budget_us && s.overruns != 0xFFFF) ++s.overruns;
     ++s.runs;
   }
   ++tick_;
+}
+
+TaskSpec Scheduler::task(uint8_t i) const {
+  TaskSpec spec;
+  memcpy_P(&spec, &tasks_[i], sizeof spec);
+  return spec;
 }
 
 uint16_t Scheduler::total_overruns() const {

@@ -80,7 +80,8 @@ class Scheduler {
   enum class Error : uint8_t { kNone, kRateZero, kRateDoesNotDivide, kTooManyTasks };
   static constexpr uint8_t kMaxTasks = 16;
 
-  // tasks and stats are owned by the caller and must outlive the scheduler.
+  // tasks and stats are owned by the caller and must outlive the scheduler. `tasks` is in
+  // program memory on the AVR (PROGMEM: 8 bytes of SRAM a task otherwise), read with memcpy_P.
   Error init(const TaskSpec* tasks, TaskStats* stats, uint8_t count, uint16_t loop_hz);
   // Runs every task due at this tick, in table order, timing each with `clock`. With
   // slow_deadline_us > 0, a slow task (rate below the loop rate) whose worst measured run would
@@ -94,7 +95,7 @@ class Scheduler {
 
   uint32_t tick() const { return tick_; }
   uint8_t count() const { return count_; }
-  const TaskSpec& task(uint8_t i) const { return tasks_[i]; }
+  TaskSpec task(uint8_t i) const;  // a copy out of program memory
   const TaskStats& stats(uint8_t i) const { return stats_[i]; }
   uint16_t total_overruns() const;
 

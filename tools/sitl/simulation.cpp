@@ -1117,14 +1117,15 @@ struct Simulation::Impl {
   }
 
   // The firmware's task table and its statistics (firmware/app.cpp: kTasks, g_task_stats), found
-  // by symbol; layouts as avr-gcc lays them out (no padding, 16-bit pointers).
+  // by symbol; layouts as avr-gcc lays them out (no padding, 16-bit pointers). The table is in
+  // flash (PROGMEM); an image with it in SRAM (before 0.2.0) is read there.
   const Symbol* task_specs = nullptr;
   const Symbol* task_stats = nullptr;
   std::vector<uint32_t> task_runs_seen;
   std::vector<Spread> task_us;  // every run's duration, sampled from last_us after it ran
   void find_tasks() {
     for (const auto& kv : symbols) {
-      if (kv.first.find("kTasks") != std::string::npos && kv.second.value >= 0x800000) task_specs = &kv.second;
+      if (kv.first.find("kTasks") != std::string::npos) task_specs = &kv.second;
       if (kv.first.find("g_task_stats") != std::string::npos && kv.second.value >= 0x800000) task_stats = &kv.second;
     }
     if (!task_specs || !task_stats || task_specs->size % 8 || task_stats->size % 10 ||
@@ -1138,6 +1139,12 @@ struct Simulation::Impl {
     task_us.assign(task_specs->size / 8, kept);
   }
   uint32_t ram16(uint32_t a) const { return (uint32_t)(avr->data[a] | (avr->data[a + 1] << 8)); }
+  // A 16-bit field of task spec i (byte offset `at`), from flash or SRAM, wherever the table is.
+  uint32_t spec16(uint32_t i, uint32_t at) const {
+    const uint32_t v = task_specs->value;
+    if (v < 0x800000) return (uint32_t)(avr->flash[v + 8 * i + at] | (avr->flash[v + 8 * i + at + 1] << 8));
+    return ram16(v - 0x800000 + 8 * i + at);
+  }
   // Called when the loop goes to sleep, so every run is seen at any loop rate. `ran`: the tasks of
   // this iteration.
   void sample_tasks(std::vector<std::pair<size_t, uint32_t>>* ran = nullptr) {
@@ -1156,9 +1163,8 @@ struct Simulation::Impl {
     }
   }
   std::string task_name(uint32_t i) const {
-    const uint32_t sp = task_specs->value - 0x800000 + 8 * i;
     std::string name;
-    for (uint32_t a = ram16(sp + 6); a < avr->flashend && avr->flash[a] && name.size() < 32; ++a)
+    for (uint32_t a = spec16(i, 6); a < avr->flashend && avr->flash[a] && name.size() < 32; ++a)
       name += (char)avr->flash[a];
     return name;
   }
@@ -1177,11 +1183,10 @@ struct Simulation::Impl {
     const uint32_t n = specs->size / 8;
     for (uint32_t i = 0; i < n; ++i) {
       // sched::TaskSpec on avr-gcc: run (2), rate_hz (2), budget_us (2), name (2, flash)
-      const uint32_t sp = specs->value - 0x800000 + 8 * i;
       const uint32_t st = stats->value - 0x800000 + 10 * i;
       out.push_back({{"name", task_name(i)},
-                     {"rate_hz", ram16(sp + 2)},
-                     {"budget_us", ram16(sp + 4)},
+                     {"rate_hz", spec16(i, 2)},
+                     {"budget_us", spec16(i, 4)},
                      {"runs", ram16(st) | (ram16(st + 2) << 16)},
                      {"max_us", ram16(st + 6)},
                      {"max_cycles", ram16(st + 6) * 16},
