@@ -25,6 +25,7 @@
 #include "hal/system.h"
 #include "hal/uart.h"
 #include "imu.h"
+#include "log_task.h"
 #include "mixer.h"
 #include "nav.h"
 #include "programme.h"
@@ -219,6 +220,19 @@ calibration::Inputs cal_inputs() {
                              g.imu.healthy(),
                              g.ch6.kill,
                              g.ch6.channel_ok};
+}
+
+// A procedure's working sums are the SD log ring's last block while it runs (Session::set_work,
+// docs/calibration.md: the log goes on in the other three blocks); given back once it is over.
+static_assert(calibration::Session::kWorkBytes <= logger::format::kBlockBytes, "the sums must fit a log block");
+bool start_procedure(calibration::Procedure p, const calibration::Inputs& in) {
+  if (!g.cal_session.has_work()) g.cal_session.set_work(log_task::lend_block());
+  return g.cal_session.start(p, in);
+}
+void return_work_if_idle() {
+  if (g.cal_session.active() || !g.cal_session.has_work()) return;
+  g.cal_session.set_work(nullptr);
+  log_task::give_back();
 }
 
 // The stored calibration into everything that uses it (at start-up and after a procedure).
@@ -433,13 +447,15 @@ void calibration_task() {
       cal_console::show(g.cal);
     } else if (cmd.kind == calibration::CommandKind::kUnknown) {
       cal_console::unknown_command();
+    } else if (cmd.kind == calibration::CommandKind::kStart) {
+      start_procedure(cmd.procedure, in);
     } else if (cmd.kind != calibration::CommandKind::kNone) {
       g.cal_session.command(cmd, in, g.cal);
     }
   }
-  g.cal_session.start(
-      g.gesture.update(g.receiver.pulses().pulse_us, g.supervisor.armed(), g.ch6.kill, g.receiver.link_ok(), g.dt_ms),
-      in);
+  const calibration::Procedure gesture =
+      g.gesture.update(g.receiver.pulses().pulse_us, g.supervisor.armed(), g.ch6.kill, g.receiver.link_ok(), g.dt_ms);
+  if (gesture != calibration::Procedure::kNone) start_procedure(gesture, in);
   calibration::Event e;
   if (g.cal_session.next_event(e)) cal_console::event(e, g.cal_session.figures(), g.cal);
   if (g.cal_session.take_changed()) {
@@ -447,6 +463,13 @@ void calibration_task() {
     g.cal_writer.begin(calibration::kRecord, &g.cal);
   }
   g.cal_writer.step();
+  return_work_if_idle();
+}
+
+bool start_calibration(calibration::Procedure p) {
+  const bool started = start_procedure(p, cal_inputs());
+  return_work_if_idle();
+  return started;
 }
 
 // 10 Hz: one conversion of the pack's pin per run, started in the previous one.

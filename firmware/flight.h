@@ -19,6 +19,7 @@
 #include <stdint.h>
 
 #include "battery.h"
+#include "calibration.h"
 #include "quad_types.h"
 #include "receiver.h"
 #include "safety.h"
@@ -47,6 +48,10 @@ void nav_task();
 void led_task();
 void battery_task();
 void calibration_task();
+// Starts a field calibration procedure as the console and the gestures do (MAVLink's
+// PREFLIGHT_CALIBRATION): its working memory lent by the SD log, then Session::start(). True: it
+// started; the console says why not.
+bool start_calibration(calibration::Procedure p);
 
 // What the status report shows (and the log records).
 struct Status {

@@ -13,7 +13,8 @@ namespace log_task {
 namespace {
 namespace fmt = logger::format;
 
-uint8_t g_ring[config::kLogRingBlocks * fmt::kBlockBytes];
+// 4-aligned: a block is lent out as a calibration's working sums (floats), lend_block().
+alignas(4) uint8_t g_ring[config::kLogRingBlocks * fmt::kBlockBytes];
 logger::FlightLog g_log(g_ring, config::kLogRingBlocks);
 logger::EventTracker g_events;
 uint32_t g_last_fix_tod_ms = 0xFFFFFFFFUL;
@@ -190,6 +191,8 @@ void run() {
 }
 
 const logger::FlightLog& log() { return g_log; }
+uint8_t* lend_block() { return g_log.lend_block(); }
+void give_back() { g_log.give_back(); }
 uint16_t stack_unused_bytes() { return g_stack_unused; }
 
 }  // namespace log_task

@@ -17,6 +17,11 @@ void init();
 void run();
 
 const logger::FlightLog& log();
+// The ring's last block (512 bytes, 4-aligned) as a disarmed field calibration's working memory,
+// the log going on in the other three meanwhile; null when the card is behind (the ring full).
+// give_back() once the calibration is over.
+uint8_t* lend_block();
+void give_back();
 // Bytes of RAM the stack has never reached since power-up (measured once a second).
 uint16_t stack_unused_bytes();
 

@@ -293,6 +293,7 @@ QUAD_NAME(kMNotRunning, "nothing running")
 QUAD_NAME(kMDecl, "declination set, saved")
 QUAD_NAME(kMNoRadio, "refused: radio or channel 6 not seen")
 QUAD_NAME(kMKillOn, "channel 6 in kill: set it to run, then 'cal confirm'")
+QUAD_NAME(kMNoMemory, "refused: the log's card is behind, try again")
 
 QUAD_NAME(kSArmed, "armed")
 QUAD_NAME(kSThrottle, "throttle-up")
@@ -303,7 +304,7 @@ QUAD_NAME(kSKill, "kill-switch")
 const char* const kMessageNames[] PROGMEM = {kMStarted, kMArmed,      kMThrottle,  kMBusy,     kMNoSensor, kMHold,
                                              kMMoved,   kMFace,       kMFaceAgain, kMCoverage, kMCentres,  kMSticks,
                                              kMProps,   kMMax,        kMMin,       kMDone,     kMFailed,   kMTimedOut,
-                                             kMAborted, kMNotRunning, kMDecl,      kMNoRadio,  kMKillOn};
+                                             kMAborted, kMNotRunning, kMDecl,      kMNoRadio,  kMKillOn,   kMNoMemory};
 const char* const kEscStopNames[] PROGMEM = {kSArmed, kSThrottle, kSRadio, kSKillChannel, kSKill};
 static_assert(sizeof(kEscStopNames) / sizeof(kEscStopNames[0]) == 5, "one name per EscStop bit");
 static_assert(sizeof(kMessageNames) / sizeof(kMessageNames[0]) == (uint8_t)Message::kCount, "one name per Message");

@@ -364,6 +364,7 @@ enum class Message : uint8_t {
   kDeclinationSet,
   kRefusedNoRadio,   // the ESC range needs the radio link and channel 6 (the kill switch) seen
   kEscKillSwitchOn,  // "cal confirm" with channel 6 in kill: the sequence waits for run
+  kRefusedNoMemory,  // no working memory given (set_work(): the SD log's ring is full, a card stall)
   kCount,
 };
 enum class Failure : uint8_t { kNone, kImplausible, kPoorFit, kCoverage, kTooFewSamples, kMoved, kNotLevel };
@@ -416,9 +417,14 @@ struct Figures {   // of the last finished procedure, for the console
 
 class Session {
  public:
+  // The procedures' working sums (kWorkBytes) live in memory the caller lends while one runs
+  // (the firmware: the SD log ring's last block, docs/calibration.md); null takes it back. Ignored
+  // while a procedure runs (it keeps its sums).
+  void set_work(void* memory);
+  bool has_work() const { return w_ != nullptr; }
   // Starts `p` (gesture, console, MAVLink's PREFLIGHT_CALIBRATION). Refused (an event says why)
-  // when armed, busy, the throttle is up or the radio is not seen (ESC range) or the sensor is
-  // missing. True: it started.
+  // when armed, busy, without working memory, the throttle is up or the radio is not seen (ESC
+  // range) or the sensor is missing. True: it started.
   bool start(Procedure p, const Inputs& in);
   void command(const Command& c, const Inputs& in, Calibration& cal);
   // One loop iteration. Results go into `cal` (only on success); changed() then says to save.
@@ -427,7 +433,7 @@ class Session {
   bool active() const { return procedure_ != Procedure::kNone; }
   Procedure procedure() const { return procedure_; }
   // The compass fit is running its steps (one per update(); samples are not taken meanwhile).
-  bool fitting() const { return procedure_ == Procedure::kCompass && w_.compass.fit.solving(); }
+  bool fitting() const { return procedure_ == Procedure::kCompass && w_ && w_->compass.fit.solving(); }
   // The ESC outputs while the ESC procedure runs (true: use `pulses` instead of the mixer's).
   // Checks esc_stops() on `in` first (the kill switch read this iteration stops the sequence
   // before its pulses go out: false, the mixer's disarmed minimum).
@@ -486,14 +492,18 @@ class Session {
     bool centres_taken;
     uint16_t settled_ms;
   };
-  union Work {
+  union Work {  // plain data: start() clears it
     Six six;
     Compass compass;
     Rc rc;
     Esc esc;
-    Work() : esc{EscStep::kConfirm, false} {}
   };
-  Work w_;
+
+ public:
+  static constexpr uint16_t kWorkBytes = sizeof(Work);
+
+ private:
+  Work* w_ = nullptr;
   Procedure procedure_ = Procedure::kNone;
   uint32_t started_ms_ = 0, step_ms_ = 0;
   Event queue_[kQueue];

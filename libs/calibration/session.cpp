@@ -53,6 +53,11 @@ uint8_t esc_stops(const Inputs& in, bool kill_released) {
   return s;
 }
 
+void Session::set_work(void* memory) {
+  if (active()) return;  // a running procedure keeps its sums
+  w_ = (Work*)memory;
+}
+
 bool Session::start(Procedure p, const Inputs& in) {
   if (p == Procedure::kNone) return false;
   const Procedure running = procedure_;
@@ -62,6 +67,8 @@ bool Session::start(Procedure p, const Inputs& in) {
     refusal = Message::kRefusedBusy;
   } else if (in.armed) {
     refusal = Message::kRefusedArmed;
+  } else if (!w_) {
+    refusal = Message::kRefusedNoMemory;
   } else if (p == Procedure::kEsc && (esc_stops(in, false) & (kEscStopRadioLost | kEscStopKillChannelLost))) {
     refusal = Message::kRefusedNoRadio;
   } else if (p == Procedure::kEsc && (esc_stops(in, false) & kEscStopThrottleUp)) {
@@ -77,15 +84,14 @@ bool Session::start(Procedure p, const Inputs& in) {
     return false;
   }
   started_ms_ = step_ms_ = in.now_ms;
-  w_.six.still.restart();
   moving_reported_ = false;
-  memset((void*)&w_, 0, sizeof w_);  // plain sums and flags
+  memset((void*)w_, 0, sizeof *w_);  // plain sums and flags
   switch (p) {
-    case Procedure::kCompass: w_.compass.fit.reset(); break;
+    case Procedure::kCompass: w_->compass.fit.reset(); break;
     case Procedure::kTransmitter:
-      for (ChannelRange& r : w_.rc.range) r = {0xFFFF, 0, 0};
+      for (ChannelRange& r : w_->rc.range) r = {0xFFFF, 0, 0};
       break;
-    case Procedure::kEsc: w_.esc = Esc{EscStep::kConfirm, false}; break;
+    case Procedure::kEsc: w_->esc = Esc{EscStep::kConfirm, false}; break;
     default: break;
   }
   emit(Message::kStarted);
@@ -113,7 +119,7 @@ void Session::command(const Command& c, const Inputs& in, Calibration& cal) {
       break;
     case CommandKind::kDone:
       if (procedure_ == Procedure::kCompass) {
-        if (!w_.compass.fit.solving()) update_compass(in, cal, true);  // else the fit already runs
+        if (!w_->compass.fit.solving()) update_compass(in, cal, true);  // else the fit already runs
       } else if (procedure_ == Procedure::kTransmitter) update_rc(in, cal, true);
       else emit(Message::kNotRunning);
       break;
@@ -171,14 +177,14 @@ quad::Vec3f scaled_accel(const quad::Vec3f& a, const Calibration& c, bool use_of
 
 void Session::update_level(const Inputs& in, Calibration& cal) {
   if (!(in.fresh & quad::kSensorAccel)) return;
-  const StillWindow::Result r = w_.six.still.add(scaled_accel(in.raw->accel_m_s2, cal, true));
+  const StillWindow::Result r = w_->six.still.add(scaled_accel(in.raw->accel_m_s2, cal, true));
   if (r == StillWindow::Result::kMoved) {
     if (!moving_reported_) emit(Message::kMoved);
     moving_reported_ = true;
     return;
   }
   if (r != StillWindow::Result::kStill) return;
-  const quad::Vec3f m = w_.six.still.mean();
+  const quad::Vec3f m = w_->six.still.mean();
   const float n = sqrtf(m.x * m.x + m.y * m.y + m.z * m.z);
   const quad::Vec3f up = {m.x / n, m.y / n, m.z / n};
   figures_.trim_roll_rad = atan2f(-up.y, -up.z);
@@ -196,30 +202,30 @@ void Session::update_level(const Inputs& in, Calibration& cal) {
 
 void Session::update_six(const Inputs& in, Calibration& cal) {
   if (!(in.fresh & quad::kSensorAccel)) return;
-  const StillWindow::Result r = w_.six.still.add(in.raw->accel_m_s2);  // raw: this is what it fits
+  const StillWindow::Result r = w_->six.still.add(in.raw->accel_m_s2);  // raw: this is what it fits
   if (r == StillWindow::Result::kMoved) {
     if (!moving_reported_) emit(Message::kMoved);
     moving_reported_ = true;
     return;
   }
   if (r != StillWindow::Result::kStill) return;
-  const int8_t face = face_of(w_.six.still.mean());
+  const int8_t face = face_of(w_->six.still.mean());
   if (face < 0) return;  // between faces, still: wait
-  if (w_.six.faces & (1u << face)) {
+  if (w_->six.faces & (1u << face)) {
     if (moving_reported_) emit(Message::kFaceRepeated, (uint8_t)face);  // once per visit
     moving_reported_ = false;
     return;
   }
   moving_reported_ = false;
-  w_.six.means[face] = w_.six.still.mean();
-  w_.six.fit.add(w_.six.still.first_half_mean());
-  w_.six.fit.add(w_.six.still.second_half_mean());
-  w_.six.faces |= (uint8_t)(1u << face);
+  w_->six.means[face] = w_->six.still.mean();
+  w_->six.fit.add(w_->six.still.first_half_mean());
+  w_->six.fit.add(w_->six.still.second_half_mean());
+  w_->six.faces |= (uint8_t)(1u << face);
   uint8_t n = 0;
-  for (uint8_t b = w_.six.faces; b; b &= (uint8_t)(b - 1)) ++n;
+  for (uint8_t b = w_->six.faces; b; b &= (uint8_t)(b - 1)) ++n;
   emit(Message::kFaceCaptured, (uint8_t)(face * 16 + n));
   if (n < 6) return;
-  const AccelFit f = w_.six.fit.solve(w_.six.means, 6);
+  const AccelFit f = w_->six.fit.solve(w_->six.means, 6);
   figures_.residual = f.residual_m_s2;
   if (!f.ok) {
     finish(Message::kFailed, Failure::kImplausible);
@@ -235,7 +241,7 @@ void Session::update_six(const Inputs& in, Calibration& cal) {
 }
 
 void Session::update_compass(const Inputs& in, Calibration& cal, bool finish_now) {
-  Compass& c = w_.compass;
+  Compass& c = w_->compass;
   if (c.fit.solving()) {  // the fit runs a bounded step per iteration (finishing or not)
     step_compass(cal);
     return;
@@ -266,7 +272,7 @@ void Session::update_compass(const Inputs& in, Calibration& cal, bool finish_now
 
 void Session::step_compass(Calibration& cal) {
   EllipsoidFit::Result r;
-  if (!w_.compass.fit.solve_step(r)) return;
+  if (!w_->compass.fit.solve_step(r)) return;
   figures_.residual = r.residual;
   figures_.field_gauss = r.field_gauss;
   figures_.axis_ratio = r.axis_ratio;
@@ -284,7 +290,7 @@ void Session::step_compass(Calibration& cal) {
 }
 
 void Session::update_rc(const Inputs& in, Calibration& cal, bool finish_now) {
-  Rc& r = w_.rc;
+  Rc& r = w_->rc;
   if (finish_now) {
     if (!r.centres_taken) {
       finish(Message::kFailed, Failure::kTooFewSamples);
@@ -338,7 +344,7 @@ void Session::update_rc(const Inputs& in, Calibration& cal, bool finish_now) {
 }
 
 void Session::finish_rc(Calibration& cal) {
-  Rc& r = w_.rc;
+  Rc& r = w_->rc;
   for (uint8_t i = 0; i < 4; ++i) {
     if (!plausible_stick(r.range[i], i != 0)) {
       finish(Message::kFailed, Failure::kImplausible);
@@ -361,8 +367,8 @@ void Session::finish_rc(Calibration& cal) {
 
 bool Session::esc_guard(const Inputs& in) {
   if (procedure_ != Procedure::kEsc) return false;
-  if (in.kill_channel_ok && !in.kill) w_.esc.kill_released = true;
-  const uint8_t stops = esc_stops(in, w_.esc.kill_released);
+  if (in.kill_channel_ok && !in.kill) w_->esc.kill_released = true;
+  const uint8_t stops = esc_stops(in, w_->esc.kill_released);
   if (!stops) return true;
   // finish() ends the override: the mixer's disarmed minimum from this iteration on.
   emit(Message::kAborted, stops);
@@ -372,12 +378,12 @@ bool Session::esc_guard(const Inputs& in) {
 
 void Session::update_esc(const Inputs& in, Calibration& cal, bool confirm) {
   if (!esc_guard(in)) return;
-  switch (w_.esc.step) {
+  switch (w_->esc.step) {
     case EscStep::kConfirm:
       if (confirm && in.kill) {
         emit(Message::kEscKillSwitchOn);  // the sequence waits for channel 6 in run
       } else if (confirm) {
-        w_.esc.step = EscStep::kMax;
+        w_->esc.step = EscStep::kMax;
         step_ms_ = in.now_ms;
         emit(Message::kEscMaxConnectBattery);
       } else if (elapsed(in.now_ms, step_ms_, kEscConfirmTimeout_ms)) {
@@ -386,7 +392,7 @@ void Session::update_esc(const Inputs& in, Calibration& cal, bool confirm) {
       break;
     case EscStep::kMax:
       if (confirm) {
-        w_.esc.step = EscStep::kMin;
+        w_->esc.step = EscStep::kMin;
         step_ms_ = in.now_ms;
         emit(Message::kEscMin);
       } else if (elapsed(in.now_ms, step_ms_, kEscMaxTimeout_ms)) {
@@ -405,7 +411,7 @@ void Session::update_esc(const Inputs& in, Calibration& cal, bool confirm) {
 
 bool Session::esc_override(const Inputs& in, quad::MotorPulses& pulses, const Calibration& cal) {
   if (!esc_guard(in)) return false;
-  const uint16_t p = w_.esc.step == EscStep::kMax ? cal.esc_max_us : cal.esc_min_us;
+  const uint16_t p = w_->esc.step == EscStep::kMax ? cal.esc_max_us : cal.esc_min_us;
   for (uint16_t& q : pulses.pulse_us) q = p;
   return true;
 }

@@ -173,6 +173,68 @@ void FlightLog::step(uint32_t now_us) {
   }
 }
 
+// The sealed blocks from send_ on and the one being filled (while the ring is live).
+uint8_t FlightLog::blocks_in_use() const {
+  if (state_ != LogState::kLogging && state_ != LogState::kClosing && state_ != LogState::kFull) return 0;
+  return (uint8_t)(queued_ + (queued_ < ring_blocks_ ? 1 : 0));
+}
+
+namespace {
+constexpr uint8_t kMaxLendRing = 8;
+}  // namespace
+
+// Moves the blocks in use to indices 0..in_use-1 in ring order (send_ becomes 0), so the ring can
+// lose or regain its last block. A block is copied only onto an index no unmoved block sits on;
+// a cycle of such (every unmoved block on another's index) parks one at index in_use, which is
+// then free. The card reads block(send_) afresh each step, so a block it is part-way through
+// moves with it.
+void FlightLog::compact(uint8_t in_use) {
+  uint8_t at[kMaxLendRing];  // where block k (in ring order) is now
+  for (uint8_t k = 0; k < in_use; ++k) at[k] = (uint8_t)((send_ + k) % ring_blocks_);
+  for (;;) {
+    bool moved = false, left = false;
+    for (uint8_t k = 0; k < in_use; ++k) {
+      if (at[k] == k) continue;
+      bool taken = false;
+      for (uint8_t j = 0; j < in_use; ++j) taken = taken || (j != k && at[j] == k);
+      if (taken) {
+        left = true;
+        continue;
+      }
+      memcpy(block(k), block(at[k]), format::kBlockBytes);
+      at[k] = k;
+      moved = true;
+    }
+    if (!left) break;
+    if (!moved) {
+      for (uint8_t k = 0; k < in_use; ++k) {
+        if (at[k] == k) continue;
+        memcpy(block(in_use), block(at[k]), format::kBlockBytes);
+        at[k] = in_use;
+        break;
+      }
+    }
+  }
+  send_ = 0;
+}
+
+uint8_t* FlightLog::lend_block() {
+  if (lent_ || ring_blocks_ < 3 || ring_blocks_ > kMaxLendRing) return nullptr;
+  const uint8_t in_use = blocks_in_use();
+  if (in_use >= ring_blocks_) return nullptr;  // full of records: the card is behind
+  compact(in_use);
+  --ring_blocks_;
+  lent_ = true;
+  return block(ring_blocks_);
+}
+
+void FlightLog::give_back() {
+  if (!lent_) return;
+  compact(blocks_in_use());  // the lent block (now free) is the parking place if one is needed
+  ++ring_blocks_;
+  lent_ = false;
+}
+
 bool FlightLog::flush_blocking(uint32_t timeout_ms) {
   if (state_ == LogState::kLogging && used_ && queued_ < ring_blocks_ && next_sequence_ < file_.block_count) seal();
   const uint32_t t0 = clock_();

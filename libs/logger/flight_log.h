@@ -74,6 +74,15 @@ class FlightLog {
   // Seals the partial block and runs step() until the ring is empty (or timeout): start-up and tests.
   bool flush_blocking(uint32_t timeout_ms);
 
+  // The ring's last block lent out as working memory (firmware: a disarmed field calibration's
+  // sums, docs/calibration.md) while the log goes on in the others: the blocks holding records
+  // move to the front of the ring first (at most a few 512-byte copies, once). Null when every
+  // block holds records (a card stall) or the ring has fewer than 3 blocks. give_back(): the whole
+  // ring again (the lender must not touch the block after it).
+  uint8_t* lend_block();
+  void give_back();
+  bool lent() const { return lent_; }
+
   LogState state() const { return state_; }
   bool logging() const { return state_ == LogState::kLogging; }
   SdError sd_error() const { return card_.last_error(); }
@@ -89,6 +98,8 @@ class FlightLog {
   uint8_t* block(uint8_t i) { return ring_ + (uint16_t)i * format::kBlockBytes; }
   void seal();
   void drop(const void* record);
+  uint8_t blocks_in_use() const;
+  void compact(uint8_t in_use);
   LogState open_file(const LogConfig& config, MicrosClock clock, uint32_t session_seed, uint32_t t0);
 
   uint8_t* ring_;
@@ -107,6 +118,7 @@ class FlightLog {
   uint8_t queued_ = 0;          // sealed blocks waiting
   uint16_t used_ = 0;           // payload bytes in the block being filled
   uint8_t flags_ = 0;           // of the block being filled
+  bool lent_ = false;           // the last block is lent out (ring_blocks_ is one less)
   LogCounters counters_ = {};
 };
 

@@ -255,6 +255,9 @@ TEST(Commands, RefusesGarbage) {
 // ---- the session ---------------------------------------------------------------------------
 class SessionTest : public ::testing::Test {
  protected:
+  SessionTest() { s.set_work(work); }
+  // The procedures' sums, lent by the caller (the firmware: a block of the SD log's ring).
+  alignas(4) uint8_t work[calibration::Session::kWorkBytes];
   calibration::Session s;
   calibration::Calibration cal = fresh_record();
   quad::ReceiverPulses rx = {{1024, 1536, 1536, 1536, 1100, 1100}, 0x3F, 0};
@@ -342,6 +345,22 @@ TEST_F(SessionTest, LevelRefusesATiltedCraftAndMotion) {
   EXPECT_NE(ev.find("moved"), std::string::npos) << ev;
   EXPECT_NE(ev.find("timed out"), std::string::npos) << ev;
   EXPECT_FALSE(cal.done & calibration::kDoneLevel);
+}
+
+TEST_F(SessionTest, NoProcedureWithoutWorkingMemoryAndItStaysWhileOneRuns) {
+  calibration::Session bare;
+  EXPECT_FALSE(bare.start(Procedure::kLevel, in()));
+  calibration::Event e;
+  ASSERT_TRUE(bare.next_event(e));
+  EXPECT_EQ(e.message, Message::kRefusedNoMemory);
+  EXPECT_FALSE(bare.active());
+  ASSERT_TRUE(s.start(Procedure::kCompass, in()));
+  s.set_work(nullptr);  // ignored while it runs
+  EXPECT_TRUE(s.has_work());
+  command(CommandKind::kAbort);
+  s.set_work(nullptr);
+  EXPECT_FALSE(s.has_work());
+  EXPECT_LE(calibration::Session::kWorkBytes, 512) << "a block of the log's ring";
 }
 
 TEST_F(SessionTest, RefusedWhileArmedOrBusy) {
@@ -459,6 +478,7 @@ TEST_F(SessionTest, EscKillSwitchAbortsAtEveryStep) {
   for (int at = 0; at < 3; ++at) {
     SCOPED_TRACE(at);
     s = calibration::Session();
+    s.set_work(work);
     cal = fresh_record();
     kill = true;
     s.start(Procedure::kEsc, in());
@@ -552,6 +572,7 @@ TEST_F(SessionTest, OnlyTheEscRangeOverridesTheMotors) {
   for (Procedure p : {Procedure::kLevel, Procedure::kSixPosition, Procedure::kCompass, Procedure::kTransmitter}) {
     SCOPED_TRACE((int)p);
     s = calibration::Session();
+    s.set_work(work);
     ASSERT_TRUE(s.start(p, in()));
     for (int k = 0; k < 4; ++k) {
       kill = k & 1;

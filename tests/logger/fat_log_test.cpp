@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <iostream>
 #include <iterator>
@@ -413,6 +414,63 @@ uint32_t stall_case(const std::string& name, uint32_t stall_ms, long height_ever
   expect_rows(log, kept, kept.size());
   EXPECT_EQ(log.rows_dropped, lost);
   return lost;
+}
+
+// The last block lent out and given back over and over, at every phase of the ring (blocks
+// sealed, queued, part-way to the card): the borrower scribbles over its block, the log keeps
+// every row in order with three blocks and gets the fourth back.
+TEST(FlightLog, LendingTheLastBlockLosesNoRow) {
+  Image img = test_support::make_image("lend", 32, 64, 1);
+  std::vector<Row> kept;
+  long lends = 0;
+  {
+    Flight f(img);
+    ASSERT_EQ(f.open(), LogState::kLogging);
+    for (long n = 0; n < 1200; ++n) {
+      // Lent for 1..23 iterations, back for 1..7: every offset of the ring comes round.
+      const long phase = n % 31;
+      if (phase == 7 && !f.log.lent()) {
+        uint8_t* b = f.log.lend_block();
+        ASSERT_NE(b, nullptr) << n;
+        EXPECT_EQ(b, f.ring.data() + 3 * 512);
+        EXPECT_TRUE(f.log.lent());
+        EXPECT_EQ(f.log.lend_block(), nullptr) << "one block, once";
+        ++lends;
+      }
+      if (f.log.lent()) std::memset(f.ring.data() + 3 * 512, (int)(n & 0xFF), 512);  // the borrower at work
+      if (phase == 7 + (n / 31) % 23 + 1 && f.log.lent()) f.log.give_back();
+      f.fly(1);
+    }
+    f.log.give_back();
+    f.fly(50);
+    f.land();
+    EXPECT_EQ(f.log.state(), LogState::kClosed);
+    EXPECT_EQ(f.log.counters().rows_dropped, 0u);
+    kept = f.kept;
+  }
+  EXPECT_GT(lends, 30);
+  quadlog::Log log = quadlog::read_log(test_support::mcopy_out(img, "LOG00000.BIN"));
+  expect_rows(log, kept, kept.size());
+  EXPECT_EQ(log.blocks_dropped, 0u);
+}
+
+TEST(FlightLog, NoBlockIsLentWhileEveryBlockHoldsRecordsOrWithoutACard) {
+  {
+    Image img = test_support::make_image("lendfull", 32, 64, 1);
+    Flight f(img);
+    ASSERT_EQ(f.open(), LogState::kLogging);
+    f.fly(20);
+    f.model->stall_next_writes(400 * 1000);  // the card stops taking blocks: the ring fills
+    f.fly(40);
+    ASSERT_EQ(f.log.queued_blocks(), 4);
+    EXPECT_EQ(f.log.lend_block(), nullptr);
+  }
+  Image img = test_support::make_image("lendnocard", 16, 16, 4);
+  Flight f(img, false);
+  ASSERT_NE(f.open(), LogState::kLogging);
+  EXPECT_NE(f.log.lend_block(), nullptr) << "no card: the ring is idle";
+  f.log.give_back();
+  EXPECT_FALSE(f.log.lent());
 }
 
 TEST(FlightLog, A200msCardStallLosesNoRow) {
