@@ -37,6 +37,10 @@ LogState FlightLog::open_file(const LogConfig& config, MicrosClock clock, uint32
   config_ = config;
   clock_ = clock;
   counters_ = LogCounters();
+  if (lent_) {  // a fresh start (host tests open the same log again): the borrower is gone
+    ++ring_blocks_;
+    lent_ = false;
+  }
   send_ = queued_ = 0;
   used_ = 0;
   next_sequence_ = 0;

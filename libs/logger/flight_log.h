@@ -78,7 +78,7 @@ class FlightLog {
   // sums, docs/calibration.md) while the log goes on in the others: the blocks holding records
   // move to the front of the ring first (at most a few 512-byte copies, once). Null when every
   // block holds records (a card stall) or the ring has fewer than 3 blocks. give_back(): the whole
-  // ring again (the lender must not touch the block after it).
+  // ring again (the lender must not touch the block after it; open() takes it back too).
   uint8_t* lend_block();
   void give_back();
   bool lent() const { return lent_; }

@@ -469,6 +469,9 @@ TEST(FlightLog, NoBlockIsLentWhileEveryBlockHoldsRecordsOrWithoutACard) {
   Flight f(img, false);
   ASSERT_NE(f.open(), LogState::kLogging);
   EXPECT_NE(f.log.lend_block(), nullptr) << "no card: the ring is idle";
+  f.open();  // a fresh start takes the block back
+  EXPECT_FALSE(f.log.lent());
+  EXPECT_NE(f.log.lend_block(), nullptr);
   f.log.give_back();
   EXPECT_FALSE(f.log.lent());
 }
