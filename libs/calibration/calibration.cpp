@@ -44,6 +44,20 @@ stick_mapping::Config stick_config(const Calibration& c, const stick_mapping::Co
   return s;
 }
 
+receiver::Config receiver_config(const Calibration& c, const receiver::Config& base) {
+  receiver::Config r = base;
+  if (!(c.done & kDoneTransmitter)) return r;
+  for (const ChannelRange& ch : c.rc) {
+    if (ch.min_us < r.min_valid_us + kValidMargin_us) r.min_valid_us = (uint16_t)(ch.min_us - kValidMargin_us);
+    if (ch.max_us + kValidMargin_us > r.max_valid_us) r.max_valid_us = (uint16_t)(ch.max_us + kValidMargin_us);
+  }
+  const ChannelRange& throttle = c.rc[receiver::kThrottle];
+  if (base.throttle_failsafe_us) r.throttle_failsafe_us = (uint16_t)(throttle.min_us - kThrottleFailsafeMargin_us);
+  r.failsafe_us[receiver::kThrottle] = throttle.min_us;
+  for (uint8_t i = receiver::kRoll; i <= receiver::kYaw; ++i) r.failsafe_us[i] = c.rc[i].center_us;
+  return r;
+}
+
 void trim_rotation(const quad::Vec3f& up, float r[9]) {
   // Rodrigues from u to t = (0, 0, -1): k = u x t, cos = u.t; R = I + [k] + [k]^2 / (1 + cos).
   const float n = sqrtf(up.x * up.x + up.y * up.y + up.z * up.z);
@@ -268,7 +282,7 @@ QUAD_NAME(kMFaceAgain, "face already done, turn to another")
 QUAD_NAME(kMCoverage, "coverage")
 QUAD_NAME(kMCentres, "centres taken")
 QUAD_NAME(kMSticks, "move every stick to both ends, then centre, throttle down")
-QUAD_NAME(kMProps, "REMOVE THE PROPELLERS, unplug the battery, then 'cal confirm' (30 s)")
+QUAD_NAME(kMProps, "REMOVE THE PROPELLERS, unplug the battery, channel 6 to run, then 'cal confirm' (30 s)")
 QUAD_NAME(kMMax, "max out: connect the battery, after the beeps 'cal confirm' (60 s)")
 QUAD_NAME(kMMin, "min out")
 QUAD_NAME(kMDone, "done, saved")
@@ -277,11 +291,22 @@ QUAD_NAME(kMTimedOut, "timed out")
 QUAD_NAME(kMAborted, "aborted")
 QUAD_NAME(kMNotRunning, "nothing running")
 QUAD_NAME(kMDecl, "declination set, saved")
+QUAD_NAME(kMNoRadio, "refused: radio or channel 6 not seen")
+QUAD_NAME(kMKillOn, "channel 6 in kill: set it to run, then 'cal confirm'")
+QUAD_NAME(kMNoMemory, "refused: the log's card is behind, try again")
+
+QUAD_NAME(kSArmed, "armed")
+QUAD_NAME(kSThrottle, "throttle-up")
+QUAD_NAME(kSRadio, "radio-lost")
+QUAD_NAME(kSKillChannel, "kill-channel-lost")
+QUAD_NAME(kSKill, "kill-switch")
 #undef QUAD_NAME
 const char* const kMessageNames[] PROGMEM = {kMStarted, kMArmed,      kMThrottle,  kMBusy,     kMNoSensor, kMHold,
                                              kMMoved,   kMFace,       kMFaceAgain, kMCoverage, kMCentres,  kMSticks,
                                              kMProps,   kMMax,        kMMin,       kMDone,     kMFailed,   kMTimedOut,
-                                             kMAborted, kMNotRunning, kMDecl};
+                                             kMAborted, kMNotRunning, kMDecl,      kMNoRadio,  kMKillOn,   kMNoMemory};
+const char* const kEscStopNames[] PROGMEM = {kSArmed, kSThrottle, kSRadio, kSKillChannel, kSKill};
+static_assert(sizeof(kEscStopNames) / sizeof(kEscStopNames[0]) == 5, "one name per EscStop bit");
 static_assert(sizeof(kMessageNames) / sizeof(kMessageNames[0]) == (uint8_t)Message::kCount, "one name per Message");
 static_assert(sizeof(kFailureNames) / sizeof(kFailureNames[0]) == (uint8_t)Failure::kNotLevel + 1, "one per Failure");
 static_assert(sizeof(kProcedureNames) / sizeof(kProcedureNames[0]) == (uint8_t)Procedure::kEsc + 1,
@@ -292,5 +317,10 @@ static_assert(sizeof(kProcedureNames) / sizeof(kProcedureNames[0]) == (uint8_t)P
 const char* procedure_name(Procedure p) { return progmem_name(kProcedureNames, (uint8_t)p); }
 const char* failure_name(Failure f) { return progmem_name(kFailureNames, (uint8_t)f); }
 const char* message_name(Message m) { return progmem_name(kMessageNames, (uint8_t)m); }
+const char* esc_stop_name(uint8_t bit) {
+  uint8_t i = 0;
+  while (i < 7 && !(bit & (1u << i))) ++i;
+  return progmem_name(kEscStopNames, i);
+}
 
 }  // namespace calibration

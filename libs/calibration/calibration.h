@@ -37,9 +37,13 @@
 // - ESC throttle range: the standard sequence, console only: the warning (propellers off,
 //   battery out) and a "cal confirm" within 30 s; then the maximum pulse on all four outputs
 //   until the battery is connected, the ESCs have beeped and "cal confirm" comes (60 s at
-//   most, then the minimum and a failure); then the minimum for 4 s and done. Never armed, never
-//   with the throttle stick up (refused at the start; the stick raised during the sequence
-//   puts out the minimum at once and aborts).
+//   most, then the minimum and a failure); then the minimum for 4 s and done. The kill switch
+//   wins over all of it: the sequence starts with channel 6 where the pilot keeps it on the
+//   ground (kill), the confirmation needs it in run, and once it has been seen in run, channel 6
+//   back in kill, the radio link or channel 6 lost, the throttle stick raised or the craft armed
+//   stops the sequence at once (esc_stops(): the minimum from the same loop iteration on,
+//   nothing taught, the reason on the console). Refused at the start armed, with the throttle
+//   stick up or without the radio (the kill switch must be seen).
 // All: only disarmed (refused otherwise; the supervisor refuses to arm while one runs), one at
 // a time, "cal abort" stops any, each has an overall timeout.
 #pragma once
@@ -48,6 +52,7 @@
 
 #include "hal/board.h"
 #include "quad_types.h"
+#include "receiver.h"
 #include "stick_mapping.h"
 #include "storage.h"
 
@@ -109,6 +114,20 @@ bool esc_ready(const Calibration& c, bool need);
 // The stick mapping with the calibrated ends and centres put in (unchanged before a transmitter
 // calibration). Dead bands, reversal and limits stay `base`'s.
 stick_mapping::Config stick_config(const Calibration& c, const stick_mapping::Config& base);
+
+// The receiver's failsafe detection from the calibrated ends (unchanged, `base`, before a
+// transmitter calibration): the throttle pulse that is the receiver's own failsafe sits
+// kThrottleFailsafeMargin_us below the measured throttle minimum (ArduPilot: FS_THR_VALUE some
+// tens of us below RC3_MIN; the paper's 1024 us minimum and its 975 us value are 49 apart), so
+// a receiver set to a throttle below the pilot's closed stick is seen as link loss at once; the
+// valid pulse range is widened (never narrowed: uncalibrated switches keep config.h's range) to
+// take every calibrated end with kValidMargin_us to spare, so a transmitter set to 125 % is not
+// lost at full stick; the values a held channel falls back to are the calibrated centres and the
+// throttle minimum. The throttle failsafe stays a valid pulse (valid margin > failsafe margin).
+constexpr uint16_t kThrottleFailsafeMargin_us = 50;
+constexpr uint16_t kValidMargin_us = 100;
+static_assert(kValidMargin_us > kThrottleFailsafeMargin_us, "the receiver's failsafe throttle must be a valid pulse");
+receiver::Config receiver_config(const Calibration& c, const receiver::Config& base);
 
 // ---- applying it ---------------------------------------------------------------------------
 // Precomputes the trim rotation (no trig in the loop). apply(): offset and scale of the
@@ -205,16 +224,53 @@ class EllipsoidFit {
     float axis_ratio;   // longest / shortest ellipsoid axis
     bool covered;       // every raw axis range >= 1.5 ellipsoid radii
   };
-  Result solve();  // destroys the sums
+  // The fit in bounded steps, one per loop iteration (each under ~16,000 AVR cycles where the
+  // whole fit took ~154,000: quad-bench calibration.ellipsoid_step_*): begin_solve() once the
+  // samples are in, then solve_step() until it returns true with the result in `r` (at most
+  // kMaxSolveSteps calls). add() must not be called in between. Destroys the sums.
+  void begin_solve();
+  bool solve_step(Result& r);
+  bool solving() const { return step_ != kNotSolving; }
+  Result solve();  // every step at once (the same arithmetic)
+  static constexpr uint8_t kMaxSolveSteps = 9 + 2 + 2 + 1 + 3 * 8 + 7;
 
   static constexpr float kScale_gauss = 0.5f;
 
  private:
-  float ata_[45];  // upper triangle of D'D, row-major
-  float atb_[9];
+  bool fail(Result& r);
+  void scale();
+  void soft_iron();
+  void finish(Result& out);
+  static constexpr uint8_t kNotSolving = 0xFF;
+  // The sums while collecting and factorising; the eigen decomposition's working set once the
+  // residual's sums are taken (the two never live at the same time).
+  struct Sums {
+    float ata[45];  // upper triangle of D'D, row-major (L' after the factorisation)
+    float atb[9];
+  };
+  struct Decomposition {
+    float a[3][3];  // A, rotated towards its eigenvalues
+    float v[9];     // eigenvectors (columns, row-major)
+    float c[3];     // centre, scaled units
+    float s;        // 1 + c'Ac
+    float ssr;      // the algebraic residual's sum of squares
+    float ie[3];    // 1 / eigenvalues
+    float root[3];  // sqrt(eigenvalue / s): W0's eigenvalues
+    float radius;   // 1 / det(W0)^(1/3), scaled units
+    Result result;  // filled over the last steps
+  };
+  union {
+    Sums sums_;
+    Decomposition eig_;
+  };
+  float p_[9];    // the quadric's parameters (the solve's right-hand side, then its solution)
+  float inv_[9];  // 1 / L_ii
   quad::Vec3f min_, max_;
   uint32_t bins_;
   uint16_t n_;
+  uint8_t step_;  // the solve's next step, kNotSolving outside one
+  uint8_t rotation_;
+  bool rotated_;  // in this Jacobi sweep
 };
 constexpr uint8_t kMinCoverageBins = 20;  // "cal done" or the timeout fit from here on
 constexpr uint8_t kAutoFinishBins = 24;   // the procedure fits by itself from here on
@@ -306,6 +362,9 @@ enum class Message : uint8_t {
   kAborted,
   kNotRunning,  // confirm/done/abort with nothing running
   kDeclinationSet,
+  kRefusedNoRadio,   // the ESC range needs the radio link and channel 6 (the kill switch) seen
+  kEscKillSwitchOn,  // "cal confirm" with channel 6 in kill: the sequence waits for run
+  kRefusedNoMemory,  // no working memory given (set_work(): the SD log's ring is full, a card stall)
   kCount,
 };
 enum class Failure : uint8_t { kNone, kImplausible, kPoorFit, kCoverage, kTooFewSamples, kMoved, kNotLevel };
@@ -328,7 +387,25 @@ struct Inputs {
   const quad::ImuSample* raw;  // before correction
   uint8_t fresh;               // quad::SensorBit updated this iteration
   uint8_t healthy;
+  // Channel 6 (receiver::KillSwitchOutput): the defaults are "not seen", which stops the ESC range.
+  bool kill = true;              // in the kill position
+  bool kill_channel_ok = false;  // channel 6's own pulses alive
 };
+
+// Why the ESC range sequence must stop now (or may not start): a bitmask, 0 = it may go on. The
+// kill switch counts once it has been seen in run during the sequence (`kill_released`): before
+// that, kill is where the pilot keeps it on the ground and the outputs are at the minimum anyway.
+// Pure: Session checks it every iteration and again right before the pulses go out.
+enum EscStop : uint8_t {
+  kEscStopArmed = 1u << 0,
+  kEscStopThrottleUp = 1u << 1,
+  kEscStopRadioLost = 1u << 2,        // the stick link lost: neither the stick nor the switch is seen
+  kEscStopKillChannelLost = 1u << 3,  // channel 6 itself silent: the kill switch is not seen
+  kEscStopKillSwitch = 1u << 4,       // channel 6 in kill (after it was seen in run)
+};
+uint8_t esc_stops(const Inputs& in, bool kill_released);
+// "armed", "throttle-up", "radio-lost", "kill-channel-lost", "kill-switch" (program memory).
+const char* esc_stop_name(uint8_t bit);
 
 struct Figures {   // of the last finished procedure, for the console
   float residual;  // six-position: m/s^2; compass: fraction of the field
@@ -340,17 +417,27 @@ struct Figures {   // of the last finished procedure, for the console
 
 class Session {
  public:
-  // Starts `p` (gesture, console, later MAVLink's PREFLIGHT_CALIBRATION). Refused (an event
-  // says why) when armed, busy, the throttle is up (ESC range) or the sensor is missing.
-  void start(Procedure p, const Inputs& in);
+  // The procedures' working sums (kWorkBytes) live in memory the caller lends while one runs
+  // (the firmware: the SD log ring's last block, docs/calibration.md); null takes it back. Ignored
+  // while a procedure runs (it keeps its sums).
+  void set_work(void* memory);
+  bool has_work() const { return w_ != nullptr; }
+  // Starts `p` (gesture, console, MAVLink's PREFLIGHT_CALIBRATION). Refused (an event says why)
+  // when armed, busy, without working memory, the throttle is up or the radio is not seen (ESC
+  // range) or the sensor is missing. True: it started.
+  bool start(Procedure p, const Inputs& in);
   void command(const Command& c, const Inputs& in, Calibration& cal);
   // One loop iteration. Results go into `cal` (only on success); changed() then says to save.
   void update(const Inputs& in, Calibration& cal);
 
   bool active() const { return procedure_ != Procedure::kNone; }
   Procedure procedure() const { return procedure_; }
+  // The compass fit is running its steps (one per update(); samples are not taken meanwhile).
+  bool fitting() const { return procedure_ == Procedure::kCompass && w_ && w_->compass.fit.solving(); }
   // The ESC outputs while the ESC procedure runs (true: use `pulses` instead of the mixer's).
-  bool esc_override(quad::MotorPulses& pulses, const Calibration& cal) const;
+  // Checks esc_stops() on `in` first (the kill switch read this iteration stops the sequence
+  // before its pulses go out: false, the mixer's disarmed minimum).
+  bool esc_override(const Inputs& in, quad::MotorPulses& pulses, const Calibration& cal);
   // Events in order, up to kQueue pending (older ones are dropped when full).
   bool next_event(Event& e);
   bool take_changed() {
@@ -375,11 +462,17 @@ class Session {
   void update_level(const Inputs& in, Calibration& cal);
   void update_six(const Inputs& in, Calibration& cal);
   void update_compass(const Inputs& in, Calibration& cal, bool finish_now);
+  void step_compass(Calibration& cal);
   void update_rc(const Inputs& in, Calibration& cal, bool finish_now);
   void update_esc(const Inputs& in, Calibration& cal, bool confirm);
+  bool esc_guard(const Inputs& in);  // false: stopped (esc_stops())
   void finish_rc(Calibration& cal);
 
   enum class EscStep : uint8_t { kConfirm, kMax, kMin };
+  struct Esc {
+    EscStep step;
+    bool kill_released;  // channel 6 seen in run since the start
+  };
   // One procedure at a time: their working sums share the RAM.
   struct Six {  // also the level's (faces unused)
     StillWindow still;
@@ -399,14 +492,18 @@ class Session {
     bool centres_taken;
     uint16_t settled_ms;
   };
-  union Work {
+  union Work {  // plain data: start() clears it
     Six six;
     Compass compass;
     Rc rc;
-    EscStep esc;
-    Work() : esc(EscStep::kConfirm) {}
+    Esc esc;
   };
-  Work w_;
+
+ public:
+  static constexpr uint16_t kWorkBytes = sizeof(Work);
+
+ private:
+  Work* w_ = nullptr;
   Procedure procedure_ = Procedure::kNone;
   uint32_t started_ms_ = 0, step_ms_ = 0;
   Event queue_[kQueue];

@@ -37,8 +37,29 @@ void Session::finish(Message m, Failure f) {
   procedure_ = Procedure::kNone;
 }
 
-void Session::start(Procedure p, const Inputs& in) {
-  if (p == Procedure::kNone) return;
+uint8_t esc_stops(const Inputs& in, bool kill_released) {
+  uint8_t s = 0;
+  if (in.armed) s |= kEscStopArmed;
+  if (!in.rc_link) {
+    s |= kEscStopRadioLost;
+  } else if (!in.throttle_low) {
+    s |= kEscStopThrottleUp;
+  }
+  if (!in.kill_channel_ok) {
+    s |= kEscStopKillChannelLost;
+  } else if (in.kill && kill_released) {
+    s |= kEscStopKillSwitch;
+  }
+  return s;
+}
+
+void Session::set_work(void* memory) {
+  if (active()) return;  // a running procedure keeps its sums
+  w_ = (Work*)memory;
+}
+
+bool Session::start(Procedure p, const Inputs& in) {
+  if (p == Procedure::kNone) return false;
   const Procedure running = procedure_;
   procedure_ = p;  // so the refusal names what was asked for
   Message refusal = Message::kCount;
@@ -46,7 +67,11 @@ void Session::start(Procedure p, const Inputs& in) {
     refusal = Message::kRefusedBusy;
   } else if (in.armed) {
     refusal = Message::kRefusedArmed;
-  } else if (p == Procedure::kEsc && in.rc_link && !in.throttle_low) {
+  } else if (!w_) {
+    refusal = Message::kRefusedNoMemory;
+  } else if (p == Procedure::kEsc && (esc_stops(in, false) & (kEscStopRadioLost | kEscStopKillChannelLost))) {
+    refusal = Message::kRefusedNoRadio;
+  } else if (p == Procedure::kEsc && (esc_stops(in, false) & kEscStopThrottleUp)) {
     refusal = Message::kRefusedThrottleUp;
   } else if (((p == Procedure::kLevel || p == Procedure::kSixPosition) && !(in.healthy & quad::kSensorAccel)) ||
              (p == Procedure::kCompass && !(in.healthy & quad::kSensorMag)) ||
@@ -56,23 +81,23 @@ void Session::start(Procedure p, const Inputs& in) {
   if (refusal != Message::kCount) {
     emit(refusal);
     procedure_ = running;
-    return;
+    return false;
   }
   started_ms_ = step_ms_ = in.now_ms;
-  w_.six.still.restart();
   moving_reported_ = false;
-  memset((void*)&w_, 0, sizeof w_);  // plain sums and flags
+  memset((void*)w_, 0, sizeof *w_);  // plain sums and flags
   switch (p) {
-    case Procedure::kCompass: w_.compass.fit.reset(); break;
+    case Procedure::kCompass: w_->compass.fit.reset(); break;
     case Procedure::kTransmitter:
-      for (ChannelRange& r : w_.rc.range) r = {0xFFFF, 0, 0};
+      for (ChannelRange& r : w_->rc.range) r = {0xFFFF, 0, 0};
       break;
-    case Procedure::kEsc: w_.esc = EscStep::kConfirm; break;
+    case Procedure::kEsc: w_->esc = Esc{EscStep::kConfirm, false}; break;
     default: break;
   }
   emit(Message::kStarted);
   if (p == Procedure::kEsc) emit(Message::kEscRemoveProps);
   if (p == Procedure::kLevel || p == Procedure::kSixPosition) emit(Message::kHoldStill);
+  return true;
 }
 
 void Session::command(const Command& c, const Inputs& in, Calibration& cal) {
@@ -93,8 +118,9 @@ void Session::command(const Command& c, const Inputs& in, Calibration& cal) {
       update_esc(in, cal, true);
       break;
     case CommandKind::kDone:
-      if (procedure_ == Procedure::kCompass) update_compass(in, cal, true);
-      else if (procedure_ == Procedure::kTransmitter) update_rc(in, cal, true);
+      if (procedure_ == Procedure::kCompass) {
+        if (!w_->compass.fit.solving()) update_compass(in, cal, true);  // else the fit already runs
+      } else if (procedure_ == Procedure::kTransmitter) update_rc(in, cal, true);
       else emit(Message::kNotRunning);
       break;
     case CommandKind::kDeclination:
@@ -151,14 +177,14 @@ quad::Vec3f scaled_accel(const quad::Vec3f& a, const Calibration& c, bool use_of
 
 void Session::update_level(const Inputs& in, Calibration& cal) {
   if (!(in.fresh & quad::kSensorAccel)) return;
-  const StillWindow::Result r = w_.six.still.add(scaled_accel(in.raw->accel_m_s2, cal, true));
+  const StillWindow::Result r = w_->six.still.add(scaled_accel(in.raw->accel_m_s2, cal, true));
   if (r == StillWindow::Result::kMoved) {
     if (!moving_reported_) emit(Message::kMoved);
     moving_reported_ = true;
     return;
   }
   if (r != StillWindow::Result::kStill) return;
-  const quad::Vec3f m = w_.six.still.mean();
+  const quad::Vec3f m = w_->six.still.mean();
   const float n = sqrtf(m.x * m.x + m.y * m.y + m.z * m.z);
   const quad::Vec3f up = {m.x / n, m.y / n, m.z / n};
   figures_.trim_roll_rad = atan2f(-up.y, -up.z);
@@ -176,30 +202,30 @@ void Session::update_level(const Inputs& in, Calibration& cal) {
 
 void Session::update_six(const Inputs& in, Calibration& cal) {
   if (!(in.fresh & quad::kSensorAccel)) return;
-  const StillWindow::Result r = w_.six.still.add(in.raw->accel_m_s2);  // raw: this is what it fits
+  const StillWindow::Result r = w_->six.still.add(in.raw->accel_m_s2);  // raw: this is what it fits
   if (r == StillWindow::Result::kMoved) {
     if (!moving_reported_) emit(Message::kMoved);
     moving_reported_ = true;
     return;
   }
   if (r != StillWindow::Result::kStill) return;
-  const int8_t face = face_of(w_.six.still.mean());
+  const int8_t face = face_of(w_->six.still.mean());
   if (face < 0) return;  // between faces, still: wait
-  if (w_.six.faces & (1u << face)) {
+  if (w_->six.faces & (1u << face)) {
     if (moving_reported_) emit(Message::kFaceRepeated, (uint8_t)face);  // once per visit
     moving_reported_ = false;
     return;
   }
   moving_reported_ = false;
-  w_.six.means[face] = w_.six.still.mean();
-  w_.six.fit.add(w_.six.still.first_half_mean());
-  w_.six.fit.add(w_.six.still.second_half_mean());
-  w_.six.faces |= (uint8_t)(1u << face);
+  w_->six.means[face] = w_->six.still.mean();
+  w_->six.fit.add(w_->six.still.first_half_mean());
+  w_->six.fit.add(w_->six.still.second_half_mean());
+  w_->six.faces |= (uint8_t)(1u << face);
   uint8_t n = 0;
-  for (uint8_t b = w_.six.faces; b; b &= (uint8_t)(b - 1)) ++n;
+  for (uint8_t b = w_->six.faces; b; b &= (uint8_t)(b - 1)) ++n;
   emit(Message::kFaceCaptured, (uint8_t)(face * 16 + n));
   if (n < 6) return;
-  const AccelFit f = w_.six.fit.solve(w_.six.means, 6);
+  const AccelFit f = w_->six.fit.solve(w_->six.means, 6);
   figures_.residual = f.residual_m_s2;
   if (!f.ok) {
     finish(Message::kFailed, Failure::kImplausible);
@@ -215,7 +241,11 @@ void Session::update_six(const Inputs& in, Calibration& cal) {
 }
 
 void Session::update_compass(const Inputs& in, Calibration& cal, bool finish_now) {
-  Compass& c = w_.compass;
+  Compass& c = w_->compass;
+  if (c.fit.solving()) {  // the fit runs a bounded step per iteration (finishing or not)
+    step_compass(cal);
+    return;
+  }
   if (!finish_now) {
     if (!(in.fresh & quad::kSensorMag)) return;
     const quad::Vec3f m = in.raw->mag_gauss;
@@ -237,7 +267,12 @@ void Session::update_compass(const Inputs& in, Calibration& cal, bool finish_now
     finish(Message::kFailed, Failure::kTooFewSamples);
     return;
   }
-  const EllipsoidFit::Result r = c.fit.solve();
+  c.fit.begin_solve();  // the samples stop here; the fit takes the next iterations
+}
+
+void Session::step_compass(Calibration& cal) {
+  EllipsoidFit::Result r;
+  if (!w_->compass.fit.solve_step(r)) return;
   figures_.residual = r.residual;
   figures_.field_gauss = r.field_gauss;
   figures_.axis_ratio = r.axis_ratio;
@@ -255,7 +290,7 @@ void Session::update_compass(const Inputs& in, Calibration& cal, bool finish_now
 }
 
 void Session::update_rc(const Inputs& in, Calibration& cal, bool finish_now) {
-  Rc& r = w_.rc;
+  Rc& r = w_->rc;
   if (finish_now) {
     if (!r.centres_taken) {
       finish(Message::kFailed, Failure::kTooFewSamples);
@@ -309,7 +344,7 @@ void Session::update_rc(const Inputs& in, Calibration& cal, bool finish_now) {
 }
 
 void Session::finish_rc(Calibration& cal) {
-  Rc& r = w_.rc;
+  Rc& r = w_->rc;
   for (uint8_t i = 0; i < 4; ++i) {
     if (!plausible_stick(r.range[i], i != 0)) {
       finish(Message::kFailed, Failure::kImplausible);
@@ -330,16 +365,25 @@ void Session::finish_rc(Calibration& cal) {
   finish(Message::kDone);
 }
 
+bool Session::esc_guard(const Inputs& in) {
+  if (procedure_ != Procedure::kEsc) return false;
+  if (in.kill_channel_ok && !in.kill) w_->esc.kill_released = true;
+  const uint8_t stops = esc_stops(in, w_->esc.kill_released);
+  if (!stops) return true;
+  // finish() ends the override: the mixer's disarmed minimum from this iteration on.
+  emit(Message::kAborted, stops);
+  procedure_ = Procedure::kNone;
+  return false;
+}
+
 void Session::update_esc(const Inputs& in, Calibration& cal, bool confirm) {
-  // The stick raised mid-sequence: the minimum at once (finish() stops the override), abort.
-  if (in.rc_link && !in.throttle_low) {
-    finish(Message::kAborted);
-    return;
-  }
-  switch (w_.esc) {
+  if (!esc_guard(in)) return;
+  switch (w_->esc.step) {
     case EscStep::kConfirm:
-      if (confirm) {
-        w_.esc = EscStep::kMax;
+      if (confirm && in.kill) {
+        emit(Message::kEscKillSwitchOn);  // the sequence waits for channel 6 in run
+      } else if (confirm) {
+        w_->esc.step = EscStep::kMax;
         step_ms_ = in.now_ms;
         emit(Message::kEscMaxConnectBattery);
       } else if (elapsed(in.now_ms, step_ms_, kEscConfirmTimeout_ms)) {
@@ -348,7 +392,7 @@ void Session::update_esc(const Inputs& in, Calibration& cal, bool confirm) {
       break;
     case EscStep::kMax:
       if (confirm) {
-        w_.esc = EscStep::kMin;
+        w_->esc.step = EscStep::kMin;
         step_ms_ = in.now_ms;
         emit(Message::kEscMin);
       } else if (elapsed(in.now_ms, step_ms_, kEscMaxTimeout_ms)) {
@@ -365,9 +409,9 @@ void Session::update_esc(const Inputs& in, Calibration& cal, bool confirm) {
   }
 }
 
-bool Session::esc_override(quad::MotorPulses& pulses, const Calibration& cal) const {
-  if (procedure_ != Procedure::kEsc) return false;
-  const uint16_t p = w_.esc == EscStep::kMax ? cal.esc_max_us : cal.esc_min_us;
+bool Session::esc_override(const Inputs& in, quad::MotorPulses& pulses, const Calibration& cal) {
+  if (!esc_guard(in)) return false;
+  const uint16_t p = w_->esc.step == EscStep::kMax ? cal.esc_max_us : cal.esc_min_us;
   for (uint16_t& q : pulses.pulse_us) q = p;
   return true;
 }

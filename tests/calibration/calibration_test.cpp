@@ -105,6 +105,67 @@ TEST(Record, TransmitterCalibrationReplacesTheSticksEnds) {
   EXPECT_TRUE(m.configure(s));
 }
 
+TEST(Record, TransmitterCalibrationMovesTheReceiversFailsafeThresholds) {
+  calibration::Calibration c = fresh_record();
+  const receiver::Config base;  // 900..2100 us valid, throttle failsafe below 975 us
+  c.rc[0] = {1100, 0, 1900};
+  c.rc[1] = {1100, 1490, 1900};
+  c.rc[2] = {1120, 1510, 1880};
+  c.rc[3] = {1090, 1505, 1910};
+  receiver::Config r = calibration::receiver_config(c, base);
+  EXPECT_EQ(r.throttle_failsafe_us, base.throttle_failsafe_us) << "not done: config.h's";
+  EXPECT_EQ(r.failsafe_us[1], base.failsafe_us[1]);
+  c.done |= calibration::kDoneTransmitter;
+  r = calibration::receiver_config(c, base);
+  EXPECT_EQ(r.throttle_failsafe_us, 1100 - calibration::kThrottleFailsafeMargin_us);
+  EXPECT_EQ(r.min_valid_us, base.min_valid_us) << "never narrowed";
+  EXPECT_EQ(r.max_valid_us, base.max_valid_us);
+  EXPECT_EQ(r.failsafe_us[receiver::kThrottle], 1100);
+  EXPECT_EQ(r.failsafe_us[receiver::kRoll], 1490);
+  EXPECT_EQ(r.failsafe_us[receiver::kPitch], 1510);
+  EXPECT_EQ(r.failsafe_us[receiver::kYaw], 1505);
+  EXPECT_EQ(r.failsafe_us[receiver::kKill], base.failsafe_us[receiver::kKill]);
+  EXPECT_EQ(r.hold_ms, base.hold_ms);
+  // A transmitter at 125 %: the ends beyond config.h's valid range widen it.
+  c.rc[0] = {870, 0, 2130};
+  c.rc[1] = {880, 1500, 2120};
+  r = calibration::receiver_config(c, base);
+  EXPECT_EQ(r.min_valid_us, 870 - calibration::kValidMargin_us);
+  EXPECT_EQ(r.max_valid_us, 2130 + calibration::kValidMargin_us);
+  EXPECT_EQ(r.throttle_failsafe_us, 820);
+  EXPECT_LT(r.min_valid_us, r.throttle_failsafe_us) << "the failsafe throttle stays a valid pulse";
+  // The throttle-value failsafe switched off stays off.
+  receiver::Config off = base;
+  off.throttle_failsafe_us = 0;
+  EXPECT_EQ(calibration::receiver_config(c, off).throttle_failsafe_us, 0);
+}
+
+// The receiver with the derived thresholds: a pulse of the wide transmitter is a pulse, a
+// receiver failsafe throttle just below the calibrated minimum is link loss.
+TEST(Record, TheDerivedThresholdsActInTheReceiver) {
+  calibration::Calibration c = fresh_record();
+  c.rc[0] = {1100, 0, 1900};
+  c.done |= calibration::kDoneTransmitter;
+  receiver::Receiver rx;
+  rx.configure(calibration::receiver_config(c, receiver::Config()));
+  hal::pulse_capture::Snapshot snap = {};
+  uint32_t t = 0;
+  auto frame = [&](uint16_t throttle_us) {
+    t += 22 * 2000;  // 22 ms in 0.5 us ticks
+    for (uint8_t ch = 0; ch < quad::kReceiverChannels; ++ch) {
+      snap.width_ticks[ch] = (uint16_t)((ch == 0 ? throttle_us : 1500) * 2);
+      snap.fall_ticks[ch] = t;
+      ++snap.pulse_count[ch];
+    }
+    rx.update(snap, t);
+  };
+  for (int i = 0; i < 5; ++i) frame(1100);
+  ASSERT_TRUE(rx.link_ok());
+  for (int i = 0; i < 3; ++i) frame(1040);  // above config.h's 975 us: a stick value there
+  EXPECT_TRUE(rx.throttle_failsafe());
+  EXPECT_FALSE(rx.link_ok());
+}
+
 TEST(Record, StickPlausibility) {
   EXPECT_TRUE(calibration::plausible_stick({1100, 1500, 1900}, true));
   EXPECT_FALSE(calibration::plausible_stick({1400, 1500, 1600}, true));  // barely moved
@@ -200,6 +261,9 @@ TEST(Commands, RefusesGarbage) {
 // ---- the session ---------------------------------------------------------------------------
 class SessionTest : public ::testing::Test {
  protected:
+  SessionTest() { s.set_work(work); }
+  // The procedures' sums, lent by the caller (the firmware: a block of the SD log's ring).
+  alignas(4) uint8_t work[calibration::Session::kWorkBytes];
   calibration::Session s;
   calibration::Calibration cal = fresh_record();
   quad::ReceiverPulses rx = {{1024, 1536, 1536, 1536, 1100, 1100}, 0x3F, 0};
@@ -208,8 +272,12 @@ class SessionTest : public ::testing::Test {
   bool armed = false;
   bool throttle_low = true;
   bool link = true;
+  bool kill = true;  // channel 6 where the pilot keeps it on the ground
+  bool kill_channel = true;
 
-  calibration::Inputs in() { return calibration::Inputs{now_ms, armed, throttle_low, link, &rx, &raw, 0x07, 0x0F}; }
+  calibration::Inputs in() {
+    return calibration::Inputs{now_ms, armed, throttle_low, link, &rx, &raw, 0x07, 0x0F, kill, kill_channel};
+  }
   void step(int n = 1) {
     for (int i = 0; i < n; ++i) {
       now_ms += 10;
@@ -226,10 +294,26 @@ class SessionTest : public ::testing::Test {
     return out;
   }
   void command(CommandKind k, Procedure p = Procedure::kNone) { s.command(Command{k, p, 0}, in(), cal); }
+  // What the ESC outputs get this iteration: 0 = the mixer's (disarmed: the minimum).
   uint16_t esc_pulse() {
     quad::MotorPulses m = {{1000, 1000, 1000, 1000}};
-    if (!s.esc_override(m, cal)) return 0;
+    if (!s.esc_override(in(), m, cal)) return 0;
     return m.pulse_us[0];
+  }
+  // The sequence up to the maximum pulse: started with channel 6 in kill, then run, confirmed.
+  void esc_to_max() {
+    kill = true;
+    s.start(Procedure::kEsc, in());
+    step(10);
+    kill = false;
+    step();
+    command(CommandKind::kConfirm);
+  }
+  // The last event's message and value.
+  calibration::Event last_event() {
+    calibration::Event e = {Procedure::kNone, Message::kCount, 0}, next;
+    while (s.next_event(next)) e = next;
+    return e;
   }
 };
 
@@ -267,6 +351,22 @@ TEST_F(SessionTest, LevelRefusesATiltedCraftAndMotion) {
   EXPECT_NE(ev.find("moved"), std::string::npos) << ev;
   EXPECT_NE(ev.find("timed out"), std::string::npos) << ev;
   EXPECT_FALSE(cal.done & calibration::kDoneLevel);
+}
+
+TEST_F(SessionTest, NoProcedureWithoutWorkingMemoryAndItStaysWhileOneRuns) {
+  calibration::Session bare;
+  EXPECT_FALSE(bare.start(Procedure::kLevel, in()));
+  calibration::Event e;
+  ASSERT_TRUE(bare.next_event(e));
+  EXPECT_EQ(e.message, Message::kRefusedNoMemory);
+  EXPECT_FALSE(bare.active());
+  ASSERT_TRUE(s.start(Procedure::kCompass, in()));
+  s.set_work(nullptr);  // ignored while it runs
+  EXPECT_TRUE(s.has_work());
+  command(CommandKind::kAbort);
+  s.set_work(nullptr);
+  EXPECT_FALSE(s.has_work());
+  EXPECT_LE(calibration::Session::kWorkBytes, 512) << "a block of the log's ring";
 }
 
 TEST_F(SessionTest, RefusedWhileArmedOrBusy) {
@@ -310,11 +410,17 @@ TEST_F(SessionTest, SixPositionCapturesEachFaceOnceAndFits) {
 }
 
 TEST_F(SessionTest, EscSequenceNeedsConfirmationsAndPutsMaxThenMin) {
-  s.start(Procedure::kEsc, in());
+  s.start(Procedure::kEsc, in());  // channel 6 in kill, as on the ground
   EXPECT_NE(events().find("REMOVE THE PROPELLERS"), std::string::npos);
   EXPECT_EQ(esc_pulse(), 1000);  // nothing before the confirmation
   step(100);
   EXPECT_EQ(esc_pulse(), 1000);
+  command(CommandKind::kConfirm);  // still in kill: refused, the sequence waits
+  EXPECT_EQ(events(), "channel 6 in kill: set it to run, then 'cal confirm';");
+  EXPECT_EQ(esc_pulse(), 1000);
+  EXPECT_TRUE(s.active());
+  kill = false;
+  step();
   command(CommandKind::kConfirm);
   EXPECT_EQ(esc_pulse(), 2000);
   step(500);
@@ -329,19 +435,127 @@ TEST_F(SessionTest, EscSequenceNeedsConfirmationsAndPutsMaxThenMin) {
   EXPECT_TRUE(cal.done & calibration::kDoneEsc);
 }
 
+TEST_F(SessionTest, EscStopsFromTheInputsAlone) {
+  using calibration::esc_stops;
+  calibration::Inputs i = in();
+  i.kill = false;
+  EXPECT_EQ(esc_stops(i, true), 0);
+  EXPECT_EQ(esc_stops(i, false), 0);
+  i.kill = true;  // kill: a stop once channel 6 was seen in run, not before
+  EXPECT_EQ(esc_stops(i, false), 0);
+  EXPECT_EQ(esc_stops(i, true), calibration::kEscStopKillSwitch);
+  i.kill = false;
+  i.kill_channel_ok = false;  // channel 6 silent: the kill switch cannot be seen, whatever it last said
+  EXPECT_EQ(esc_stops(i, false), calibration::kEscStopKillChannelLost);
+  i.kill = true;
+  EXPECT_EQ(esc_stops(i, true), calibration::kEscStopKillChannelLost);
+  i = in();
+  i.kill = false;
+  i.rc_link = false;  // the stick link lost (whatever the throttle flag says)
+  i.throttle_low = false;
+  EXPECT_EQ(esc_stops(i, true), calibration::kEscStopRadioLost);
+  i.rc_link = true;
+  EXPECT_EQ(esc_stops(i, true), calibration::kEscStopThrottleUp);
+  i.throttle_low = true;
+  i.armed = true;
+  EXPECT_EQ(esc_stops(i, true), calibration::kEscStopArmed);
+  // Inputs that leave channel 6 out say "not seen": no ESC range.
+  calibration::Inputs bare = {0, false, true, true, &rx, &raw, 0x07, 0x0F};
+  EXPECT_NE(esc_stops(bare, false) & calibration::kEscStopKillChannelLost, 0);
+  EXPECT_STREQ(calibration::esc_stop_name(calibration::kEscStopKillSwitch), "kill-switch");
+  EXPECT_STREQ(calibration::esc_stop_name(calibration::kEscStopRadioLost), "radio-lost");
+}
+
+TEST_F(SessionTest, EscNeverStartsWithoutTheRadioOrChannelSix) {
+  link = false;
+  EXPECT_FALSE(s.start(Procedure::kEsc, in()));
+  EXPECT_EQ(events(), "refused: radio or channel 6 not seen;");
+  link = true;
+  kill_channel = false;
+  EXPECT_FALSE(s.start(Procedure::kEsc, in()));
+  EXPECT_EQ(events(), "refused: radio or channel 6 not seen;");
+  kill_channel = true;
+  EXPECT_TRUE(s.start(Procedure::kEsc, in()));
+}
+
+// The kill switch engaged at each step (after it was seen in run): the override ends in the same
+// iteration (esc_override() checks before it writes), nothing is taught, the reason is given.
+TEST_F(SessionTest, EscKillSwitchAbortsAtEveryStep) {
+  for (int at = 0; at < 3; ++at) {
+    SCOPED_TRACE(at);
+    s = calibration::Session();
+    s.set_work(work);
+    cal = fresh_record();
+    kill = true;
+    s.start(Procedure::kEsc, in());
+    step(10);
+    kill = false;
+    step();
+    if (at >= 1) command(CommandKind::kConfirm);
+    if (at >= 2) {
+      step(300);
+      command(CommandKind::kConfirm);
+    }
+    ASSERT_EQ(esc_pulse(), at == 1 ? 2000 : 1000);
+    ASSERT_TRUE(s.active());
+    events();
+    kill = true;
+    EXPECT_EQ(esc_pulse(), 0) << "the mixer's minimum in the iteration the switch is seen";
+    EXPECT_FALSE(s.active());
+    const calibration::Event e = last_event();
+    EXPECT_EQ(e.message, Message::kAborted);
+    EXPECT_EQ(e.value, calibration::kEscStopKillSwitch);
+    step(1000);
+    EXPECT_FALSE(cal.done & calibration::kDoneEsc);
+    EXPECT_FALSE(s.take_changed());
+    command(CommandKind::kConfirm);  // a late confirmation restarts nothing
+    EXPECT_EQ(esc_pulse(), 0);
+  }
+}
+
+TEST_F(SessionTest, EscRadioLossAtTheMaximumGoesToTheMinimum) {
+  esc_to_max();
+  ASSERT_EQ(esc_pulse(), 2000);
+  link = false;  // the receiver declared the link lost (200 ms without sticks)
+  step();
+  EXPECT_FALSE(s.active());
+  EXPECT_EQ(esc_pulse(), 0);
+  EXPECT_EQ(last_event().value, calibration::kEscStopRadioLost);
+  link = true;
+  step(1000);
+  EXPECT_FALSE(cal.done & calibration::kDoneEsc);
+  // Channel 6 alone lost: the same.
+  esc_to_max();
+  ASSERT_EQ(esc_pulse(), 2000);
+  kill_channel = false;
+  EXPECT_EQ(esc_pulse(), 0);
+  EXPECT_EQ(last_event().value, calibration::kEscStopKillChannelLost);
+  // And at the minimum step: nothing taught either.
+  kill_channel = true;
+  esc_to_max();
+  command(CommandKind::kConfirm);
+  step(100);
+  link = false;
+  step();
+  link = true;
+  step(500);
+  EXPECT_FALSE(s.active());
+  EXPECT_FALSE(cal.done & calibration::kDoneEsc);
+}
+
 TEST_F(SessionTest, EscNeverWithTheThrottleUpAndAbortsWhenItGoesUp) {
   throttle_low = false;
   s.start(Procedure::kEsc, in());
   EXPECT_FALSE(s.active());
   EXPECT_EQ(events(), "refused: throttle up;");
   throttle_low = true;
-  s.start(Procedure::kEsc, in());
-  command(CommandKind::kConfirm);
+  esc_to_max();
   ASSERT_EQ(esc_pulse(), 2000);
   throttle_low = false;
   step();
   EXPECT_FALSE(s.active());
   EXPECT_EQ(esc_pulse(), 0);
+  EXPECT_EQ(last_event().value, calibration::kEscStopThrottleUp);
   EXPECT_FALSE(cal.done & calibration::kDoneEsc);
 }
 
@@ -349,14 +563,59 @@ TEST_F(SessionTest, EscTimesOutWithoutConfirmation) {
   s.start(Procedure::kEsc, in());
   step(3001);
   EXPECT_FALSE(s.active());
-  s.start(Procedure::kEsc, in());
-  command(CommandKind::kConfirm);
+  esc_to_max();
   step(5999);
   EXPECT_EQ(esc_pulse(), 2000);
   step(2);
   EXPECT_EQ(esc_pulse(), 0);
   EXPECT_NE(events().find("timed out"), std::string::npos);
   EXPECT_FALSE(cal.done & calibration::kDoneEsc);
+}
+
+// The other procedures never drive the motors, whatever channel 6 and the link do (they run with
+// the switch in kill, where the gestures start them), and the ESC stops do not concern them.
+TEST_F(SessionTest, OnlyTheEscRangeOverridesTheMotors) {
+  for (Procedure p : {Procedure::kLevel, Procedure::kSixPosition, Procedure::kCompass, Procedure::kTransmitter}) {
+    SCOPED_TRACE((int)p);
+    s = calibration::Session();
+    s.set_work(work);
+    ASSERT_TRUE(s.start(p, in()));
+    for (int k = 0; k < 4; ++k) {
+      kill = k & 1;
+      link = k & 2;
+      step();
+      EXPECT_EQ(esc_pulse(), 0);
+    }
+    link = true;
+    kill = true;
+  }
+}
+
+// The compass fit runs a bounded step per iteration once enough of the sphere was seen: the
+// procedure stays active over those iterations (new samples are not taken), then stores.
+TEST_F(SessionTest, CompassFitsOverSeveralIterations) {
+  ASSERT_TRUE(s.start(Procedure::kCompass, in()));
+  const float hard[3] = {0.1f, -0.05f, 0.08f};
+  int fitting = 0;
+  for (int n = 0; n < 9000 && s.active(); ++n) {
+    const float t = 0.01f * (float)n;
+    // A unit direction tumbling through every attitude, on a 0.45 G sphere about the hard iron.
+    const float a = 0.9f * t, b = 1.4f * std::sin(0.37f * t);
+    raw.mag_gauss = {hard[0] + 0.45f * std::cos(b) * std::cos(a), hard[1] + 0.45f * std::cos(b) * std::sin(a),
+                     hard[2] + 0.45f * std::sin(b)};
+    now_ms += 10;
+    s.update(
+        calibration::Inputs{now_ms, armed, throttle_low, link, &rx, &raw, quad::kSensorMag, 0x0F, kill, kill_channel},
+        cal);
+    if (s.fitting()) ++fitting;
+  }
+  EXPECT_GE(fitting, 16) << "the fit is spread over loop iterations";
+  EXPECT_LT(fitting, calibration::EllipsoidFit::kMaxSolveSteps);
+  ASSERT_FALSE(s.active()) << "never finished";
+  EXPECT_TRUE(cal.done & calibration::kDoneCompass);
+  EXPECT_NEAR(cal.hard_iron_gauss.x, hard[0], 1e-3);
+  EXPECT_NEAR(cal.hard_iron_gauss.z, hard[2], 1e-3);
+  EXPECT_NEAR(s.figures().field_gauss, 0.45f, 1e-3);
 }
 
 TEST_F(SessionTest, TransmitterTakesCentresThenEnds) {
