@@ -76,6 +76,13 @@ WindowMatrix window_matrix(const MimoData& d, size_t len, double overlap, const 
   std::vector<cd> spec;
   std::vector<std::vector<cd>> x(nch);
   double w_data = 0, segments_total = 0, corr_weighted = 0;
+  // Each input's largest spread over the records: an input that barely moves in a record
+  // (the other axes' loops answering a sweep they hardly see) must not decide whether that
+  // record starts in trim.
+  std::vector<double> largest(nin, 0.0);
+  for (const MimoRecord& r : d.records) {
+    for (size_t c = 0; c < nin; ++c) largest[c] = std::max(largest[c], spread(r.inputs[c], 0, r.t_s.size()));
+  }
   for (const MimoRecord& r : d.records) {
     const size_t n = r.t_s.size();
     if (n < len) continue;
@@ -83,8 +90,9 @@ WindowMatrix window_matrix(const MimoData& d, size_t len, double overlap, const 
     // values so that every sample sits under the same number of windows (as fit does).
     const size_t edge = std::max<size_t>(2, std::min<size_t>(n / 4, (size_t)std::lround(0.5 / dt)));
     bool start = true, end = true;
-    for (const auto& u : r.inputs) {
-      const double whole = spread(u, 0, n);
+    for (size_t c = 0; c < nin; ++c) {
+      const std::vector<double>& u = r.inputs[c];
+      const double whole = std::max(spread(u, 0, n), 0.01 * largest[c]);
       start = start && spread(u, 0, edge) <= 0.1 * whole + 1e-300;
       end = end && spread(u, n - edge, n) <= 0.1 * whole + 1e-300;
     }
@@ -289,6 +297,7 @@ MimoResponse estimate_mimo_response(const MimoData& d, const FrequencyResponseOp
     e.coherence.assign(ng, 0.0);
     e.coherence_single.assign(ng, 0.0);
     e.random_error.assign(ng, INFINITY);
+    e.points_per_cell.assign(ng, 1.0);
   }
   fr.multiple_coherence.assign(nout, std::vector<double>(ng, 0.0));
   fr.points_per_cell.assign(nout, std::vector<double>(ng, 1.0));
@@ -302,11 +311,8 @@ MimoResponse estimate_mimo_response(const MimoData& d, const FrequencyResponseOp
     idx[nin] = (int)(nin + j);
     std::vector<double> prev_phase(nin, 0.0);
     for (size_t g = 0; g < ng; ++g) {
-      // Each window's conditioned random errors for this output; the window's figure is the
-      // RMS over the inputs, and weights (eps_min / eps)^4 favour the best as fit does.
-      std::vector<double> err(all.size(), INFINITY);
-      double best = INFINITY;
-      size_t best_w = 0;
+      // Each window's partial coherences and conditioned random errors for this output.
+      std::vector<std::vector<double>> err(all.size(), std::vector<double>(nin, INFINITY));
       std::vector<Eigen::MatrixXcd> sub(all.size());
       for (size_t w = 0; w < all.size(); ++w) {
         if (!all[w].valid[g]) continue;
@@ -314,61 +320,82 @@ MimoResponse estimate_mimo_response(const MimoData& d, const FrequencyResponseOp
         for (size_t a = 0; a <= nin; ++a)
           for (size_t b = 0; b <= nin; ++b) sub[w](a, b) = all[w].s[g](idx[a], idx[b]);
         std::vector<double> g2;
-        if (!partial_coherences(sub[w], &g2)) continue;
-        double ss = 0;
-        for (double c : g2) {
-          const double e = std::min(10.0, random_error_few_averages(c, all[w].averages - cond_loss));
-          ss += e * e;
+        if (!partial_coherences(sub[w], &g2)) {
+          sub[w].resize(0, 0);
+          continue;
         }
-        err[w] = std::sqrt(ss / (double)nin);
-        if (err[w] < best) {
-          best = err[w];
-          best_w = w;
+        for (size_t i = 0; i < nin; ++i) err[w][i] = random_error_few_averages(g2[i], all[w].averages - cond_loss);
+      }
+      // COMPOSITE per element: the windows' spectral matrices weighted (eps_min / eps)^4 by that
+      // element's own random error, as fit does. (One choice per output, e.g. by the RMS over
+      // the inputs, lets an input the output does not respond to - every window at its
+      // capped error - average the short windows in everywhere, whose leakage biases the low
+      // frequencies of the element that matters.) Index nin: the RMS over the inputs, for the
+      // figures of the output as a whole (multiple coherence, autospectra).
+      for (size_t i = 0; i <= nin; ++i) {
+        std::vector<double> e(all.size(), INFINITY);
+        double best = INFINITY;
+        size_t best_w = 0;
+        for (size_t w = 0; w < all.size(); ++w) {
+          if (sub[w].size() == 0) continue;
+          if (i < nin) {
+            e[w] = std::min(10.0, err[w][i]);
+          } else {
+            double ss = 0;
+            for (size_t q = 0; q < nin; ++q) ss += std::pow(std::min(10.0, err[w][q]), 2);
+            e[w] = std::sqrt(ss / (double)nin);
+          }
+          if (e[w] < best) {
+            best = e[w];
+            best_w = w;
+          }
         }
-      }
-      Eigen::MatrixXcd s = Eigen::MatrixXcd::Zero(nin + 1, nin + 1);
-      double wsum = 0, navg = 0;
-      for (size_t w = 0; w < all.size(); ++w) {
-        if (!all[w].valid[g] || sub[w].size() == 0) continue;
-        const double wgt =
-            std::isfinite(best) ? (std::isfinite(err[w]) ? std::pow((best + 1e-12) / (err[w] + 1e-12), 4) : 0.0) : 1.0;
-        s += wgt * sub[w];
-        navg += wgt * all[w].averages;
-        wsum += wgt;
-      }
-      if (!(wsum > 0)) continue;
-      s /= wsum;
-      navg /= wsum;
-      fr.points_per_cell[j][g] = std::max(1.0, all[best_w].cell_rad_s / (grid_step * fr.w_rad_s[g]));
-      const Eigen::MatrixXcd gxx = s.topLeftCorner(nin, nin);
-      const Eigen::VectorXcd gxy = s.topRightCorner(nin, 1);
-      const double gyy = s(nin, nin).real();
-      if (j == 0) {
-        for (size_t i = 0; i < nin; ++i) fr.gxx[i][g] = gxx(i, i).real();
-      }
-      Eigen::FullPivLU<Eigen::MatrixXcd> lu(gxx);
-      std::vector<double> g2;
-      if (lu.rank() < (int)nin || !partial_coherences(s, &g2)) continue;
-      const Eigen::VectorXcd h = lu.solve(gxy);
-      const cd explained = (gxy.adjoint() * h)(0);
-      fr.multiple_coherence[j][g] = gyy > 0 ? std::min(1.0, std::max(0.0, explained.real() / gyy)) : 0.0;
-      cd hold = 1.0;
-      if (opt.hold == InputHold::kZeroOrder) {
-        const double x = 0.5 * fr.w_rad_s[g] * dt;
-        hold = std::exp(cd(0, -x)) * (std::sin(x) / x);
-      }
-      for (size_t i = 0; i < nin; ++i) {
-        MimoElement& e = fr.elements[j * nin + i];
-        e.h[g] = h(i) / hold;
+        Eigen::MatrixXcd s = Eigen::MatrixXcd::Zero(nin + 1, nin + 1);
+        double wsum = 0, navg = 0;
+        for (size_t w = 0; w < all.size(); ++w) {
+          if (sub[w].size() == 0) continue;
+          const double wgt = std::isfinite(best) ? std::pow((best + 1e-12) / (e[w] + 1e-12), 4) : 1.0;
+          s += wgt * sub[w];
+          navg += wgt * all[w].averages;
+          wsum += wgt;
+        }
+        if (!(wsum > 0)) continue;
+        s /= wsum;
+        navg /= wsum;
+        const double cells = std::max(1.0, all[best_w].cell_rad_s / (grid_step * fr.w_rad_s[g]));
+        const Eigen::MatrixXcd gxx = s.topLeftCorner(nin, nin);
+        const Eigen::VectorXcd gxy = s.topRightCorner(nin, 1);
+        const double gyy = s(nin, nin).real();
+        Eigen::FullPivLU<Eigen::MatrixXcd> lu(gxx);
+        std::vector<double> g2;
+        if (lu.rank() < (int)nin || !partial_coherences(s, &g2)) continue;
+        const Eigen::VectorXcd h = lu.solve(gxy);
+        if (i == nin) {
+          fr.points_per_cell[j][g] = cells;
+          if (j == 0) {
+            for (size_t q = 0; q < nin; ++q) fr.gxx[q][g] = gxx(q, q).real();
+          }
+          const cd explained = (gxy.adjoint() * h)(0);
+          fr.multiple_coherence[j][g] = gyy > 0 ? std::min(1.0, std::max(0.0, explained.real() / gyy)) : 0.0;
+          continue;
+        }
+        cd hold = 1.0;
+        if (opt.hold == InputHold::kZeroOrder) {
+          const double x = 0.5 * fr.w_rad_s[g] * dt;
+          hold = std::exp(cd(0, -x)) * (std::sin(x) / x);
+        }
+        MimoElement& el = fr.elements[j * nin + i];
+        el.h[g] = h(i) / hold;
         const double gii = gxx(i, i).real();
-        e.h_single[g] = gii > 0 ? gxy(i) / gii / hold : cd(0, 0);
-        e.coherence_single[g] = gii > 0 && gyy > 0 ? std::min(1.0, std::norm(gxy(i)) / (gii * gyy)) : 0.0;
-        e.coherence[g] = g2[i];
-        e.random_error[g] = random_error_few_averages(g2[i], navg - cond_loss);
-        e.magnitude_db[g] = 20.0 * std::log10(std::max(std::abs(e.h[g]), 1e-20));
-        double ph = std::arg(e.h[g]) * 180.0 / kPi;
+        el.h_single[g] = gii > 0 ? gxy(i) / gii / hold : cd(0, 0);
+        el.coherence_single[g] = gii > 0 && gyy > 0 ? std::min(1.0, std::norm(gxy(i)) / (gii * gyy)) : 0.0;
+        el.coherence[g] = g2[i];
+        el.random_error[g] = random_error_few_averages(g2[i], navg - cond_loss);
+        el.points_per_cell[g] = cells;
+        el.magnitude_db[g] = 20.0 * std::log10(std::max(std::abs(el.h[g]), 1e-20));
+        double ph = std::arg(el.h[g]) * 180.0 / kPi;
         if (g > 0) ph = unwrap_against(ph, prev_phase[i]);
-        e.phase_deg[g] = ph;
+        el.phase_deg[g] = ph;
         if (g == 0 || g2[i] >= 0.5) prev_phase[i] = ph;
       }
     }

@@ -454,7 +454,7 @@ StateSpaceFit fit_state_space(const MimoResponse& fr, const StateSpaceStructure&
       if (pf.used) {
         pb.pair_scale[e] = 20.0 / (double)use.size();
         for (size_t g : use) {
-          const double cells = fr.points_per_cell[o][g];
+          const double cells = el.points_per_cell[g];
           pb.pts.push_back(
               {e, g, fr.w_rad_s[g], coherence_weight(el.coherence[g]), el.random_error[g], cells, el.h[g]});
         }
@@ -557,13 +557,36 @@ StateSpaceFit fit_state_space(const MimoResponse& fr, const StateSpaceStructure&
   }
   const Eigen::MatrixXd jtj = jac.transpose() * jac;
   const Eigen::MatrixXd meat = jac.transpose() * var.asDiagonal() * jac;
-  Eigen::FullPivLU<Eigen::MatrixXd> lu(jtj);
-  const bool invertible = lu.isInvertible();
-  Eigen::MatrixXd cov;
-  if (invertible) {
-    const Eigen::MatrixXd inv = lu.inverse();
-    cov = inv * meat * inv;
+  const int nf = (int)pb.free.size();
+  // CIFER's order (Tischler & Remple ch. 12): insensitive parameters first - each moved alone
+  // changes the cost by less than the noise over more than 10 % of its value - then the
+  // Cramer-Rao bounds of the rest with those held. A parameter the data do not excite has a
+  // near-zero Jacobian column whose direction is arbitrary; left in the inverse it removes
+  // information from the well-excited ones beside it (the Schur complement does not shrink
+  // with the column), so that on uncoupled data every direct derivative read as undetermined.
+  std::vector<double> ins(nf);
+  std::vector<int> kept;  // indices into free of the sensitive parameters
+  for (int k = 0; k < nf; ++k) {
+    const double d = jtj(k, k);
+    ins[k] = d > 0 ? std::sqrt(meat(k, k)) / d : INFINITY;
+    if (ins[k] <= 0.1 * std::fabs(theta[pb.free[k]])) kept.push_back(k);
   }
+  auto sandwich = [&](const std::vector<int>& set, Eigen::MatrixXd* cov) {
+    const int n = (int)set.size();
+    Eigen::MatrixXd a(n, n), m(n, n);
+    for (int r = 0; r < n; ++r)
+      for (int c = 0; c < n; ++c) a(r, c) = jtj(set[r], set[c]), m(r, c) = meat(set[r], set[c]);
+    Eigen::FullPivLU<Eigen::MatrixXd> lu(a);
+    if (n == 0 || !lu.isInvertible()) return false;
+    const Eigen::MatrixXd inv = lu.inverse();
+    *cov = inv * m * inv;
+    return true;
+  };
+  std::vector<int> all(nf);
+  for (int k = 0; k < nf; ++k) all[k] = k;
+  Eigen::MatrixXd cov_all, cov_kept;
+  const bool invertible = sandwich(all, &cov_all);
+  const bool kept_ok = sandwich(kept, &cov_kept);
   res.correlated_with.assign(st.params.size(), "");
   for (size_t p = 0; p < st.params.size(); ++p) {
     Parameter par;
@@ -573,27 +596,32 @@ StateSpaceFit fit_state_space(const MimoResponse& fr, const StateSpaceStructure&
     auto it = std::find(pb.free.begin(), pb.free.end(), (int)p);
     if (it != pb.free.end()) {
       const int k = (int)(it - pb.free.begin());
-      const double d = jtj(k, k);
-      par.insensitivity = d > 0 ? std::sqrt(meat(k, k)) / d : INFINITY;
-      par.cr_bound = invertible && cov(k, k) > 0 ? std::sqrt(cov(k, k)) : INFINITY;
-      if (invertible) {
+      const auto in_kept = std::find(kept.begin(), kept.end(), k);
+      const bool sensitive = in_kept != kept.end();
+      par.insensitivity = ins[k];
+      // The set the bound is taken over: the sensitive parameters (this one among them), or
+      // for an insensitive one all of them (it is named either way).
+      const std::vector<int>& set = sensitive && kept_ok ? kept : all;
+      const Eigen::MatrixXd* cov = sensitive && kept_ok ? &cov_kept : (invertible ? &cov_all : nullptr);
+      const int kk = sensitive && kept_ok ? (int)(in_kept - kept.begin()) : k;
+      par.cr_bound = cov && (*cov)(kk, kk) > 0 ? std::sqrt((*cov)(kk, kk)) : INFINITY;
+      if (cov) {
         double strongest = 0;
-        for (int q = 0; q < (int)pb.free.size(); ++q) {
-          if (q == k || !(cov(q, q) > 0) || !(cov(k, k) > 0)) continue;
-          const double r = std::fabs(cov(k, q)) / std::sqrt(cov(k, k) * cov(q, q));
+        for (int q = 0; q < (int)set.size(); ++q) {
+          if (q == kk || !((*cov)(q, q) > 0) || !((*cov)(kk, kk) > 0)) continue;
+          const double r = std::fabs((*cov)(kk, q)) / std::sqrt((*cov)(kk, kk) * (*cov)(q, q));
           if (r > strongest) {
             strongest = r;
-            res.correlated_with[p] = st.params[pb.free[q]].name;
+            res.correlated_with[p] = st.params[pb.free[set[q]]].name;
           }
         }
       }
       const double a = std::fabs(par.value);
-      if (!(par.cr_bound <= 0.2 * a) || !(par.insensitivity <= 0.1 * a)) {
+      if (!sensitive || !(par.cr_bound <= 0.2 * a)) {
         std::string why = par.name + " (CR " + fmt(100 * par.cr_bound / a, 3) + " %, insensitivity " +
                           fmt(100 * par.insensitivity / a, 3) + " %";
-        if (par.insensitivity <= 0.1 * a && !res.correlated_with[p].empty()) {
-          why += ", correlated with " + res.correlated_with[p];
-        }
+        if (!sensitive) why += ", insensitive: the data hardly excite it";
+        else if (!res.correlated_with[p].empty()) why += ", correlated with " + res.correlated_with[p];
         res.undetermined.push_back(why + ")");
       }
     }

@@ -290,6 +290,8 @@ struct MimoElement {
                                                // partial coherence and n - (inputs - 1) averages
   std::vector<std::complex<double>> h_single;  // plain single-input estimate G_iy / G_ii
   std::vector<double> coherence_single;        // its ordinary coherence
+  std::vector<double> points_per_cell;         // grid points per resolution cell of the
+                                               // element's dominant window
 };
 struct MimoResponse {
   std::vector<std::string> input_names, output_names;
@@ -311,7 +313,7 @@ struct MimoResponse {
 
 // H = Gxx^-1 Gxy at every frequency, for every window length (segments never straddle two
 // records; their spectra are summed, which is CIFER's concatenation of records), windows
-// combined per output by the random error of the conditioned elements (COMPOSITE).
+// combined per element by its own conditioned random error (COMPOSITE).
 MimoResponse estimate_mimo_response(const MimoData& data, const FrequencyResponseOptions& options);
 // One element as a single-input response (for cifer_cost, fit_transfer_function, plot_bode).
 FrequencyResponse element_response(const MimoResponse& fr, size_t output, size_t input);

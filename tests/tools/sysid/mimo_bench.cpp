@@ -26,8 +26,7 @@ double median(std::vector<double> v) {
 
 int main() {
   try {
-    const sysid::StateSpaceStructure truth = mimo_synth::truth();
-    const mimo_synth::Log log = mimo_synth::fly(truth, 1, false, mimo_synth::Noise(), 94.0);
+    const mimo_synth::Log log = mimo_synth::fly(1, false, mimo_synth::Noise(), 94.0);
     const std::string csv = "sysid_mimo_bench.csv", structure = "sysid_mimo_bench_structure.json";
     mimo_synth::write_csv(csv, log);
     {

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Multi-input frequency responses (MISOSA) and the state-space fit (DERIVID) on logs of a
-// coupled craft (mimo_synth.h): the conditioned responses against the truth where the plain
+// coupled craft flown by quad-model's 6-DOF model (mimo_synth.h): the conditioned responses
+// against the truth where the plain
 // single-input ones are biased, the derivatives within their Cramer-Rao bounds over seeds,
 // undeterminable parameters named, and the structure reader's refusals.
 #include <gtest/gtest.h>
@@ -21,11 +22,12 @@ sysid::MimoResponse response(const mimo_synth::Log& log) {
 }
 
 struct Errors {
-  double mag_db = 0, phase_deg = 0;
+  double mag_db = 0, phase_deg = 0;            // mean |error|
+  double bias_mag_db = 0, bias_phase_deg = 0;  // mean signed error
   int n = 0;
 };
 
-// Mean |error| against the truth over the input's band where the partial coherence >= 0.6.
+// Errors against the truth over the input's band where the partial coherence >= 0.6.
 Errors errors(const sysid::MimoResponse& fr, const sysid::StateSpaceStructure& truth, size_t o, size_t i, bool single) {
   Errors e;
   const auto band = fr.input_band(i);
@@ -37,32 +39,50 @@ Errors errors(const sysid::MimoResponse& fr, const sysid::StateSpaceStructure& t
     const cd r = std::log(h / t);
     e.mag_db += std::fabs(8.685889638 * r.real());
     e.phase_deg += std::fabs(57.29578 * r.imag());
+    e.bias_mag_db += 8.685889638 * r.real();
+    e.bias_phase_deg += 57.29578 * r.imag();
     ++e.n;
   }
   if (e.n) {
     e.mag_db /= e.n;
     e.phase_deg /= e.n;
+    e.bias_mag_db /= e.n;
+    e.bias_phase_deg /= e.n;
   }
   return e;
 }
 
 TEST(Mimo, ConditioningRecoversTheDirectResponsesWhereSingleInputIsBiased) {
   const sysid::StateSpaceStructure truth = mimo_synth::truth();
-  const mimo_synth::Log log = mimo_synth::fly(truth, 1);
-  const sysid::MimoResponse fr = response(log);
-  // p / roll torque and q / pitch torque: the pitch (roll) input follows the roll (pitch) sweep
-  // through the attitude loop and the product of inertia, so G_iy / G_ii also holds the other
-  // input's contribution.
+  const sysid::MimoResponse fr = response(mimo_synth::fly(1));
+  // p / roll torque and q / pitch torque: through the misaligned IMU and the attitude loop the
+  // pitch (roll) input follows the roll (pitch) sweep, and the craft answers both, so
+  // G_iy / G_ii also holds the other input's contribution: a phase bias all along the band.
   for (size_t axis = 0; axis < 2; ++axis) {
     const Errors cond = errors(fr, truth, axis, axis, false);
     const Errors single = errors(fr, truth, axis, axis, true);
-    std::printf("%s: conditioned %.3f dB %.2f deg, single-input %.3f dB %.2f deg (%d points)\n",
-                axis ? "q/pitch" : "p/roll", cond.mag_db, cond.phase_deg, single.mag_db, single.phase_deg, cond.n);
+    std::printf("%s: conditioned %.3f dB %.2f deg (bias %+.3f dB %+.2f deg), single-input %.3f dB %.2f deg "
+                "(bias %+.3f dB %+.2f deg), %d points\n",
+                axis ? "q/pitch" : "p/roll", cond.mag_db, cond.phase_deg, cond.bias_mag_db, cond.bias_phase_deg,
+                single.mag_db, single.phase_deg, single.bias_mag_db, single.bias_phase_deg, cond.n);
     ASSERT_GE(cond.n, 30);
     EXPECT_LT(cond.mag_db, 0.5);
-    EXPECT_LT(cond.phase_deg, 3.0);
-    EXPECT_GT(single.mag_db, 2.5 * cond.mag_db);
-    EXPECT_GT(single.mag_db, 0.6);
+    EXPECT_LT(cond.phase_deg, 2.5);
+    EXPECT_LT(std::fabs(cond.bias_phase_deg), 1.5);
+    EXPECT_GT(std::fabs(single.bias_phase_deg), 4.0);
+    EXPECT_GT(single.phase_deg, 2.0 * cond.phase_deg);
+  }
+  // The off-axis elements, the coupling itself: conditioned near the truth, the plain
+  // single-input estimate of p / pitch torque far from it (the roll loop's share in it).
+  for (size_t o = 0; o < 2; ++o) {
+    const Errors cond = errors(fr, truth, o, 1 - o, false);
+    const Errors single = errors(fr, truth, o, 1 - o, true);
+    std::printf("%s: conditioned %.3f dB %.2f deg, single-input %.3f dB %.2f deg (%d points)\n",
+                o ? "q/roll" : "p/pitch", cond.mag_db, cond.phase_deg, single.mag_db, single.phase_deg, cond.n);
+    ASSERT_GE(cond.n, 20);
+    EXPECT_LT(cond.mag_db, 1.0);
+    EXPECT_LT(cond.phase_deg, 6.0);
+    EXPECT_GT(single.mag_db + 0.1 * single.phase_deg, 3.0 * (cond.mag_db + 0.1 * cond.phase_deg));
   }
   // The yaw axis has no coupling: there both agree.
   const Errors cond = errors(fr, truth, 2, 2, false), single = errors(fr, truth, 2, 2, true);
@@ -79,12 +99,30 @@ TEST(Mimo, ConditioningRecoversTheDirectResponsesWhereSingleInputIsBiased) {
   EXPECT_GT(high, n / 2);
 }
 
+TEST(Mimo, ARecordsPlaceInTheLogDoesNotChangeItsResponse) {
+  // Regression: whether a record starts in trim was decided from every input's spread in that
+  // record alone, so the barely moving off-axis inputs of the yaw sweep (the roll and pitch
+  // loops answering leftovers of the sweeps before) made it "not in trim" when it came last,
+  // and its low frequencies read 29 deg late. Flown first or last, the response is the same.
+  const sysid::StateSpaceStructure truth = mimo_synth::truth();
+  const mimo_synth::Noise quiet{0.002, 0.0004};
+  const sysid::MimoResponse last = response(mimo_synth::fly(5, false, quiet));
+  const sysid::MimoResponse first = response(mimo_synth::fly(5, false, quiet, 75.0, mimo_synth::kMisalignDeg,
+                                                             mimo_synth::Amplitude(), {2, 1, 0}));
+  for (const sysid::MimoResponse* fr : {&last, &first}) {
+    const Errors e = errors(*fr, truth, 2, 2, false);
+    std::printf("r/yaw flown %s: %.3f dB %.2f deg\n", fr == &last ? "last" : "first", e.mag_db, e.phase_deg);
+    EXPECT_LT(e.mag_db, 0.3);
+    EXPECT_LT(e.phase_deg, 2.0);
+  }
+}
+
 TEST(Mimo, RandomErrorMatchesTheScatterOverSeeds) {
   // The conditioned random error the tool reports against the scatter of |H| over seeds.
   const sysid::StateSpaceStructure truth = mimo_synth::truth();
   const int seeds = 6;
   std::vector<sysid::MimoResponse> frs;
-  for (int s = 0; s < seeds; ++s) frs.push_back(response(mimo_synth::fly(truth, 100 + s)));
+  for (int s = 0; s < seeds; ++s) frs.push_back(response(mimo_synth::fly(100 + s)));
   double ratio_sum = 0;
   int n = 0;
   const auto band = frs[0].input_band(0);
@@ -115,80 +153,108 @@ sysid::StateSpaceFit fit(const mimo_synth::Log& log, const sysid::StateSpaceStru
 sysid::StateSpaceStructure start() { return sysid::hover_structure(mimo_synth::params()); }
 
 TEST(StateSpace, RecoversTheDerivativesWithinTheirCramerRaoBoundsOverSeeds) {
+  // Every free parameter of the default hover structure over several noise seeds: direct and
+  // coupling derivatives, the delays, and Lq, Mp whose truth is 0 on this craft.
   const sysid::StateSpaceStructure truth = mimo_synth::truth();
   const std::vector<double> th = truth.values();
-  const int seeds = 5;  // kept small for CI under ASan (2 cores)
-  int within_2cr = 0, total = 0, yaw_n = 0;
-  double z2 = 0, yaw_z2 = 0;
+  const int seeds = 5;  // 65 estimates; kept small for CI under ASan (2 cores)
+  int within_2cr = 0, total = 0;
+  double z2 = 0;
   for (int s = 0; s < seeds; ++s) {
-    const sysid::StateSpaceFit f = fit(mimo_synth::fly(truth, 200 + s), start());
+    const sysid::StateSpaceFit f = fit(mimo_synth::fly(200 + s), start());
     ASSERT_FALSE(f.refused) << f.refusal;
     EXPECT_LT(f.cost_ave, 50);
     for (size_t p = 0; p < f.parameters.size(); ++p) {
       const sysid::Parameter& par = f.parameters[p];
       if (par.fixed) continue;
       const double z = (par.value - th[p]) / par.cr_bound;
-      // Known open problem (docs/sysid.md): the yaw parameters come out biased by several
-      // bounds on these logs; they are printed but not counted until that is understood.
-      const bool yaw = par.name == "Nr" || par.name == "N_delta_ped" || par.name == "tau_ped";
-      if (yaw) {
-        yaw_z2 += z * z;
-        ++yaw_n;
-        continue;
-      }
       if (s == 0) {
-        std::printf("%-12s truth %10.4f fit %10.4f CR %8.4f (%5.1f %%) z %+.2f\n", par.name.c_str(), th[p], par.value,
-                    par.cr_bound, 100 * par.cr_bound / std::fabs(par.value), z);
+        std::printf("%-12s truth %10.4f fit %10.4f CR %8.4f z %+.2f\n", par.name.c_str(), th[p], par.value,
+                    par.cr_bound, z);
       }
-      // The coupling terms and the direct ones are all determined on these logs.
-      EXPECT_LT(par.cr_bound, 0.2 * std::fabs(th[p])) << par.name;
+      // Bounds that are not vacuous: every nonzero derivative and delay is determined.
+      if (std::fabs(th[p]) > 1e-9) {
+        EXPECT_LT(par.cr_bound, 0.2 * std::fabs(th[p])) << par.name;
+      }
       within_2cr += std::fabs(z) <= 2;
       z2 += z * z;
       ++total;
     }
-    for (const std::string& u : f.undetermined) std::printf("seed %d undetermined: %s\n", 200 + s, u.c_str());
+    // Only the zero couplings are named for the user to drop.
+    for (const std::string& u : f.undetermined) {
+      std::printf("seed %d undetermined: %s\n", 200 + s, u.c_str());
+      EXPECT_TRUE(u.rfind("Lq ", 0) == 0 || u.rfind("Mp ", 0) == 0) << u;
+    }
   }
   const double rms_z = std::sqrt(z2 / total);
-  std::printf("%d of %d roll/pitch estimates within 2 CR, rms (estimate - truth) / CR = %.2f; yaw rms %.2f\n",
-              within_2cr, total, rms_z, std::sqrt(yaw_z2 / std::max(1, yaw_n)));
-  // Bounds that hold (about 95 % within two) and are not vacuous (the scatter fills them).
-  EXPECT_GE(within_2cr, 0.85 * total);
+  std::printf("%d of %d estimates within 2 CR, rms (estimate - truth) / CR = %.2f\n", within_2cr, total, rms_z);
+  // Bounds that hold (about 95 % within two for a Gaussian) and are not vacuous (the scatter
+  // fills them: rms z well above 0).
+  EXPECT_GE(within_2cr, 0.8 * total);
   EXPECT_GT(rms_z, 0.4);
   EXPECT_LT(rms_z, 1.6);
 }
 
-// DISABLED, fails (open): on uncoupled data the direct derivatives are named too (their bounds
-// grow with the undeterminable coupling terms beside them). See docs/sysid.md.
-TEST(StateSpace, DISABLED_NamesTheParametersThatTheDataCannotDetermine) {
-  // No coupling in the craft: Lq, Mp, L_delta_lon, M_delta_lat are zero, so their bounds are
-  // large against their values and the fit names them for the user to fix or drop.
-  const sysid::StateSpaceStructure truth = mimo_synth::truth(0.0);
-  const sysid::StateSpaceFit f = fit(mimo_synth::fly(truth, 7), start());
+TEST(StateSpace, NamesTheParametersThatTheDataCannotDetermine) {
+  // An IMU mounted straight: no coupling, Lq, Mp, L_delta_lon, M_delta_lat are zero and
+  // nothing excites them, so the fit names them for the user to fix or drop; the direct
+  // derivatives and delays beside them are well determined and are not named.
+  const sysid::StateSpaceFit f = fit(mimo_synth::fly(7, false, mimo_synth::Noise(), 75.0, 0.0), start());
   ASSERT_FALSE(f.refused);
+  for (const std::string& u : f.undetermined) std::printf("undetermined: %s\n", u.c_str());
   auto named = [&](const std::string& n) {
     for (const std::string& u : f.undetermined)
       if (u.rfind(n + " ", 0) == 0) return true;
     return false;
   };
   for (const char* n : {"Lq", "Mp", "L_delta_lon", "M_delta_lat"}) EXPECT_TRUE(named(n)) << n;
-  for (const char* n : {"Lp", "L_delta_lat", "M_delta_lon", "N_delta_ped", "tau_lat"}) EXPECT_FALSE(named(n)) << n;
+  for (const char* n :
+       {"Lp", "Mq", "Nr", "L_delta_lat", "M_delta_lon", "N_delta_ped", "tau_lat", "tau_lon", "tau_ped"}) {
+    EXPECT_FALSE(named(n)) << n;
+  }
+  // The same craft with the misaligned IMU: the couplings L_delta_lon, M_delta_lat are excited
+  // and no longer named.
+  const sysid::StateSpaceFit g = fit(mimo_synth::fly(7), start());
+  for (const std::string& u : g.undetermined) {
+    EXPECT_TRUE(u.rfind("Lq ", 0) == 0 || u.rfind("Mp ", 0) == 0) << u;
+  }
 }
 
-// DISABLED, fails (open): the comparison with the uncoupled start is dominated by the output
-// noise on these doublets; the thresholds need a doublet amplitude well above it. docs/sysid.md.
-TEST(StateSpace, DISABLED_ValidatesOnDoubletsOfEveryAxis) {
+TEST(StateSpace, ValidatesOnDoubletsOfEveryAxis) {
+  // The identified model simulated on doublets of every axis (the inputs as logged, one record
+  // per axis) against the measured outputs. The doublets are sized so that the excited rate
+  // stands well above the 0.02 rad/s noise (an earlier version used the sweeps' 0.004 N m,
+  // whose response was about twice the noise, so any model's error was the noise itself).
   const sysid::StateSpaceStructure truth = mimo_synth::truth();
-  sysid::StateSpaceStructure model = start();
-  const sysid::StateSpaceFit f = fit(mimo_synth::fly(truth, 3), model);
-  const mimo_synth::Log d = mimo_synth::fly(truth, 4, true);
+  const sysid::StateSpaceStructure model = start();
+  const sysid::StateSpaceFit f = fit(mimo_synth::fly(3), model);
+  ASSERT_FALSE(f.refused);
+  const mimo_synth::Log d = mimo_synth::fly(4, true);
   const sysid::MimoData data = mimo_synth::data(d);
+  const double noise = mimo_synth::Noise().rate_rad_s;
   for (size_t r = 0; r < data.records.size(); ++r) {
     const std::vector<sysid::Validation> v = sysid::validate_state_space(f.model, data.records[r], data.dt_s);
     const std::vector<sysid::Validation> v0 = sysid::validate_state_space(model, data.records[r], data.dt_s);
-    // The excited axis' rate: the identified model follows it, the uncoupled start does worse.
-    EXPECT_LT(v[r].theil, 0.15) << "record " << r;
+    const std::vector<sysid::Validation> vt = sysid::validate_state_space(truth, data.records[r], data.dt_s);
+    std::printf("record %zu rate: identified theil %.3f rms %.4f, truth rms %.4f, uncoupled start rms %.4f "
+                "(peak %.3f)\n",
+                r, v[r].theil, v[r].rms_error, vt[r].rms_error, v0[r].rms_error, v[r].measured_peak);
+    // The excited axis' rate: the identified model follows it to within the noise, as the
+    // truth does; the uncoupled start (the model's own linearization) does markedly worse on
+    // the coupled axes (its error beyond the noise is about five times the identified one's).
+    EXPECT_GT(v[r].measured_peak, 10 * noise);
+    EXPECT_LT(v[r].theil, 0.1) << "record " << r;
+    EXPECT_LT(v[r].rms_error, 1.2 * noise) << "record " << r;
+    EXPECT_LT(v[r].rms_error, 1.1 * vt[r].rms_error) << "record " << r;
     if (r < 2) {
-      EXPECT_LT(v[r].rms_error, 0.7 * v0[r].rms_error) << "record " << r;
+      EXPECT_GT(v0[r].rms_error, 1.5 * v[r].rms_error) << "record " << r;
+    }
+    // The off-axis rate of roll and pitch: the coupling the identified model holds.
+    if (r < 2) {
+      const size_t o = 1 - r;
+      std::printf("  off-axis output %zu: identified rms %.4f, start rms %.4f\n", o, v[o].rms_error, v0[o].rms_error);
+      EXPECT_LT(v[o].rms_error, 1.2 * noise);
+      EXPECT_GT(v0[o].rms_error, 2 * v[o].rms_error);
     }
   }
 }
@@ -228,7 +294,7 @@ TEST(StateSpace, StructureReaderRefusesWhatItCannotUse) {
 }
 
 TEST(StateSpace, RefusesWhenNoPairIsCoherent) {
-  mimo_synth::Log log = mimo_synth::fly(mimo_synth::truth(), 9);
+  mimo_synth::Log log = mimo_synth::fly(9);
   std::mt19937 rng(1);
   std::normal_distribution<double> n(0, 1);
   for (auto& y : log.y)
