@@ -10,8 +10,10 @@
 #include <map>
 #include <sstream>
 
+#include "airframe.h"
 #include "cli_io.h"
 #include "cli_text.h"
+#include "hover_structure.h"
 #include "laws.h"
 #include "params.h"
 #include "plot.h"
@@ -433,6 +435,112 @@ std::string cause_of(const AxisResult& r, const ReportOptions& o) {
 
 }  // namespace
 
+// ---- the coupled model (issue 19): chirps on more than one axis -> the bare airframe's
+// state-space model from the law's commands U2..U4 (in N m near hover, libs/airframe) to the
+// gyro rates, next to quad-model's hover linearization.
+struct Coupled {
+  bool attempted = false;  // chirps on two or more axes
+  std::string note;        // why there is no fit
+  std::vector<int> axes;
+  StateSpaceFit fit;
+};
+
+// The hover structure with only the chirped axes' inputs and rates: the others' B columns,
+// delays and the parameters only they use are removed, the rows' own damping of an unswept
+// axis is fixed at the model's value.
+StateSpaceStructure restrict_to(const StateSpaceStructure& full, const std::vector<int>& axes) {
+  StateSpaceStructure s = full;
+  s.inputs.clear();
+  s.delays.clear();
+  for (auto& row : s.b) row.clear();
+  for (int i : axes) {
+    s.inputs.push_back(full.inputs[i]);
+    s.delays.push_back(full.delays[i]);
+    for (size_t r = 0; r < s.b.size(); ++r) s.b[r].push_back(full.b[r][i]);
+  }
+  s.outputs.clear();
+  s.output_state.clear();
+  for (int i : axes) {
+    s.outputs.push_back(full.states[i]);
+    s.output_state.push_back(i);
+  }
+  for (int i = 0; i < 3; ++i) {
+    if (std::find(axes.begin(), axes.end(), i) == axes.end() && s.a[i][i].parameter >= 0)
+      s.params[s.a[i][i].parameter].fixed = true;
+  }
+  // Drop parameters no entry uses any more, renumbering the entries.
+  std::vector<bool> used(s.params.size(), false);
+  auto mark = [&](const StateSpaceStructure::Entry& e) {
+    if (e.parameter >= 0) used[e.parameter] = true;
+  };
+  for (const auto& row : s.a)
+    for (const auto& e : row) mark(e);
+  for (const auto& row : s.b)
+    for (const auto& e : row) mark(e);
+  for (const auto& e : s.delays) mark(e);
+  std::vector<int> index(s.params.size(), -1);
+  std::vector<StateSpaceStructure::Param> kept;
+  for (size_t p = 0; p < s.params.size(); ++p) {
+    if (!used[p]) continue;
+    index[p] = (int)kept.size();
+    kept.push_back(s.params[p]);
+  }
+  auto renumber = [&](StateSpaceStructure::Entry& e) {
+    if (e.parameter >= 0) e.parameter = index[e.parameter];
+  };
+  for (auto& row : s.a)
+    for (auto& e : row) renumber(e);
+  for (auto& row : s.b)
+    for (auto& e : row) renumber(e);
+  for (auto& e : s.delays) renumber(e);
+  s.params = kept;
+  return s;
+}
+
+Coupled coupled_model(const Table& t, const std::string& time, const std::vector<Span>& spans,
+                      const model::Params& params) {
+  Coupled c;
+  std::vector<std::pair<double, double>> windows;
+  for (const Span& s : spans) {
+    if (s.kind != kChirp || s.axis < 0 || s.axis > 2) continue;
+    windows.push_back({s.t0, s.t1});
+    if (std::find(c.axes.begin(), c.axes.end(), s.axis) == c.axes.end()) c.axes.push_back(s.axis);
+  }
+  std::sort(c.axes.begin(), c.axes.end());
+  if (c.axes.size() < 2) return c;
+  c.attempted = true;
+  static const char* kCommand[3] = {"u2", "u3", "u4"};
+  static const char* kRate[3] = {"p_rad_s", "q_rad_s", "r_rad_s"};
+  const double torque_per_u[3] = {airframe::kRollTorquePerU_Nm, airframe::kPitchTorquePerU_Nm,
+                                  airframe::kYawTorquePerU_Nm};
+  Table scaled = t;
+  MimoRequest req;
+  req.time = time;
+  req.windows_s = windows;
+  for (int i : c.axes) {
+    for (const char* col : {kCommand[i], kRate[i]}) {
+      if (t.find(col) < 0) {
+        c.note = std::string("no column ") + col + " in the log (the firmware's log rows have it)";
+        return c;
+      }
+    }
+    for (double& v : scaled.columns[scaled.find(kCommand[i])]) v *= torque_per_u[i];
+    req.inputs.push_back(kCommand[i]);
+    req.outputs.push_back(kRate[i]);
+  }
+  try {
+    const MimoData d = extract_mimo(scaled, req);
+    FrequencyResponseOptions fo;
+    fo.points_per_decade = 30;
+    const MimoResponse fr = estimate_mimo_response(d, fo);
+    c.fit = fit_state_space(fr, restrict_to(hover_structure(params), c.axes));
+    if (c.fit.refused) c.note = "state-space fit refused: " + c.fit.refusal;
+  } catch (const Error& e) {
+    c.note = std::string("not identified: ") + e.what();
+  }
+  return c;
+}
+
 int run_report(const ReportOptions& o) {
   if (!(o.compute_delay_s >= 0 && o.compute_delay_s < 0.01)) {
     throw cli_io::CommandLineError("--compute-delay must be in [0, 0.01) s (within one loop period)");
@@ -562,6 +670,7 @@ int run_report(const ReportOptions& o) {
     doublets.push_back(d);
   }
   if (o.plots) plot_history(outputs.stage(o.out_dir + "/flight.png"), t, time, spans);
+  const Coupled coupled = coupled_model(t, time, spans, ms.params);
 
   // ---- the table, report.md and report.json
   std::ostringstream md;
@@ -725,6 +834,55 @@ int run_report(const ReportOptions& o) {
   }
   for (const DoubletResult& d : doublets) {
     if (!d.png.empty()) md << "\n![" << d.axis->name << " doublet](" << d.png << ")\n";
+  }
+  if (coupled.attempted) {
+    nlohmann::json jc;
+    std::string axes_text;
+    for (int a : coupled.axes) axes_text += (axes_text.empty() ? "" : ", ") + std::string(kAxes[a].name);
+    jc["axes"] = axes_text;
+    md << "## Coupled model (" << axes_text << " chirps)\n\n";
+    std::cout << "\ncoupled model (" << axes_text << " chirps: U2..U4 in N m -> p q r, quad-sysid ss)\n";
+    if (!coupled.note.empty() || coupled.fit.refused) {
+      jc["note"] = coupled.note;
+      md << coupled.note << "\n\n";
+      std::cout << "  " << coupled.note << "\n";
+    } else {
+      const StateSpaceFit& fit = coupled.fit;
+      jc["fit"] = to_json(fit);
+      md << "The bare airframe from the law's commands (U2..U4 times the torque per unit near hover, libs/airframe) "
+            "to the gyro rates over every chirp, conditioned on each other (`quad-sysid mimo`), fitted in the "
+            "default hover structure (`quad-sysid structure`, DERIVID cost): identified +- Cramer-Rao bound beside "
+            "quad-model's hover linearization of `"
+         << o.params << "` (the delays start at its delays plus motor lag). J_ave " << f(fit.cost_ave, 3)
+         << ".\n\n| parameter | identified | CR bound | CR % | model | note |\n|---|---|---|---|---|---|\n";
+      std::cout << "  " << pad("parameter", 13) << pad("identified", 12) << pad("+- CR", 10) << pad("model", 12)
+                << "note\n";
+      for (size_t p = 0; p < fit.parameters.size(); ++p) {
+        const Parameter& par = fit.parameters[p];
+        const double model_value = fit.model.params[p].model;
+        std::string remark;
+        for (const std::string& u : fit.undetermined)
+          if (u.rfind(par.name + " ", 0) == 0) remark = "undetermined";
+        if (par.fixed) remark = "fixed";
+        const double pct = 100 * par.cr_bound / std::fabs(par.value);
+        md << "| " << par.name << " | " << f(par.value, 4) << " | " << (par.fixed ? "-" : f(par.cr_bound, 3)) << " | "
+           << (par.fixed ? "-" : f(pct, 3)) << " | " << (std::isfinite(model_value) ? f(model_value, 4) : "-") << " | "
+           << remark << " |\n";
+        std::cout << "  " << pad(par.name, 13) << pad(f(par.value, 4), 12) << pad(par.fixed ? "-" : f(par.cr_bound, 3), 10)
+                  << pad(std::isfinite(model_value) ? f(model_value, 4) : "-", 12) << remark << "\n";
+      }
+      md << "\n| pair | used | J |\n|---|---|---|\n";
+      for (const PairFit& pf : fit.pairs) {
+        md << "| " << pf.output << " / " << pf.input << " | " << (pf.used ? "yes" : "no") << " | "
+           << (std::isfinite(pf.cost_J) ? f(pf.cost_J, 3) : "-") << " |\n";
+      }
+      md << "\n";
+      for (const std::string& u : fit.undetermined) md << "- undetermined: " << u << "\n";
+      for (const std::string& w : fit.warnings) md << "- warning: " << w << "\n";
+      md << "\n";
+      std::cout << "  J_ave " << f(fit.cost_ave, 3) << "\n";
+    }
+    js["coupled_model"] = jc;
   }
   const std::string json_text = js.dump(1) + "\n";
   outputs.add(o.out_dir + "/report.json", json_text);

@@ -64,13 +64,14 @@ struct LogBuilder {
   static constexpr double kDt = 0.01;
   std::vector<std::string> names = {"t_s",         "flags",       "script",       "script_axis",
                                     "script_kind", "roll_sp_rad", "pitch_sp_rad", "yaw_rate_sp",
-                                    "roll_rad",    "pitch_rad",   "r_rad_s"};
+                                    "roll_rad",    "pitch_rad",   "r_rad_s",      "u2",
+                                    "u3",          "u4",          "p_rad_s",      "q_rad_s"};
   std::vector<std::vector<double>> rows;
   bool with_kind = true;
   double t = 0;
 
   void trim(double seconds) {
-    for (long k = 0; k < std::lround(seconds / kDt); ++k) rows.push_back({t += kDt, 0x10, 0, 0, 0, 0, 0, 0, 0, 0, 0});
+    for (long k = 0; k < std::lround(seconds / kDt); ++k) rows.push_back({t += kDt, 0x10, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0});
   }
   // A record of the closed loop (or any trace in the log's names) as one script segment.
   void add(const model::ScriptTrace& tr, int axis, int kind) {
@@ -78,7 +79,9 @@ struct LogBuilder {
     for (size_t k = 0; k < s.size(); ++k) {
       rows.push_back({t += kDt, 0x30, s[k], (double)axis, (double)kind, (*tr.column("roll_sp_rad"))[k],
                       (*tr.column("pitch_sp_rad"))[k], (*tr.column("yaw_rate_sp"))[k], (*tr.column("roll_rad"))[k],
-                      (*tr.column("pitch_rad"))[k], (*tr.column("r_rad_s"))[k]});
+                      (*tr.column("pitch_rad"))[k], (*tr.column("r_rad_s"))[k], (*tr.column("u2"))[k],
+                      (*tr.column("u3"))[k], (*tr.column("u4"))[k], (*tr.column("p_rad_s"))[k],
+                      (*tr.column("q_rad_s"))[k]});
     }
   }
   void add_noise(double roll_noise, unsigned seed) {
@@ -194,6 +197,26 @@ TEST(Report, TheModelsOwnFlightMatchesItsPrediction) {
     EXPECT_LT((*a)["match"]["rms_deg"].get<double>(), 3.0);
     EXPECT_GT((*a)["match"]["points"].get<int>(), 20);
   }
+  // Chirps on two axes: the coupled model from U2, U3 to p, q beside the model's linearization.
+  ASSERT_TRUE(j.contains("coupled_model")) << j.dump(1).substr(0, 2000);
+  const nlohmann::json& cm = j["coupled_model"];
+  ASSERT_TRUE(cm.contains("fit")) << cm.dump(1);
+  const nlohmann::json& ps = cm["fit"]["state_space"]["parameters"];
+  for (const char* n : {"L_delta_lat", "M_delta_lon"}) {
+    SCOPED_TRACE(n);
+    ASSERT_TRUE(ps.contains(n)) << ps.dump(1);
+    const double v = ps[n]["value"].get<double>(), m = ps[n]["model"].get<double>();
+    std::printf("%s identified %.2f +- %.2f, model %.2f\n", n, v, ps[n]["cr_bound"].get<double>(), m);
+    // The law's commands in N m through the airframe's torque per unit: the control derivative
+    // is 1 / Ixx. The structure stands for the model's 50 ms motor lag with a delay, which
+    // costs gain at the top of the band: the fit reads 19-22 % low (docs/sysid.md, open).
+    EXPECT_NEAR(v, m, 0.3 * m);
+    EXPECT_LT(v, m);
+    EXPECT_LT(ps[n]["cr_percent"].get<double>(), 20.0);
+  }
+  EXPECT_FALSE(ps.contains("N_delta_ped"));  // no yaw chirp: the yaw input is left out
+  EXPECT_NE(slurp(out + "/report.md").find("## Coupled model (roll, pitch chirps)"), std::string::npos);
+  EXPECT_NE(r.out.find("coupled model (roll, pitch chirps"), std::string::npos);
   ASSERT_EQ(j["doublets"].size(), 1u);
   EXPECT_LT(j["doublets"][0]["model"]["nrmse"].get<double>(), 0.1);
   EXPECT_LT(j["doublets"][0]["identified"]["nrmse"].get<double>(), 0.3);
