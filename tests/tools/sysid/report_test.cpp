@@ -76,12 +76,13 @@ struct LogBuilder {
   // A record of the closed loop (or any trace in the log's names) as one script segment.
   void add(const model::ScriptTrace& tr, int axis, int kind) {
     const auto& s = *tr.column("script");
+    // Columns a hand-made trace may lack (the commands and rates) read 0.
+    auto at = [&](const char* name, size_t k) { return tr.column(name) ? (*tr.column(name))[k] : 0.0; };
     for (size_t k = 0; k < s.size(); ++k) {
       rows.push_back({t += kDt, 0x30, s[k], (double)axis, (double)kind, (*tr.column("roll_sp_rad"))[k],
                       (*tr.column("pitch_sp_rad"))[k], (*tr.column("yaw_rate_sp"))[k], (*tr.column("roll_rad"))[k],
-                      (*tr.column("pitch_rad"))[k], (*tr.column("r_rad_s"))[k], (*tr.column("u2"))[k],
-                      (*tr.column("u3"))[k], (*tr.column("u4"))[k], (*tr.column("p_rad_s"))[k],
-                      (*tr.column("q_rad_s"))[k]});
+                      (*tr.column("pitch_rad"))[k], (*tr.column("r_rad_s"))[k], at("u2", k), at("u3", k),
+                      at("u4", k), at("p_rad_s", k), at("q_rad_s", k)});
     }
   }
   void add_noise(double roll_noise, unsigned seed) {
