@@ -868,7 +868,8 @@ int run_report(const ReportOptions& o) {
         md << "| " << par.name << " | " << f(par.value, 4) << " | " << (par.fixed ? "-" : f(par.cr_bound, 3)) << " | "
            << (par.fixed ? "-" : f(pct, 3)) << " | " << (std::isfinite(model_value) ? f(model_value, 4) : "-") << " | "
            << remark << " |\n";
-        std::cout << "  " << pad(par.name, 13) << pad(f(par.value, 4), 12) << pad(par.fixed ? "-" : f(par.cr_bound, 3), 10)
+        std::cout << "  " << pad(par.name, 13) << pad(f(par.value, 4), 12)
+                  << pad(par.fixed ? "-" : f(par.cr_bound, 3), 10)
                   << pad(std::isfinite(model_value) ? f(model_value, 4) : "-", 12) << remark << "\n";
       }
       md << "\n| pair | used | J |\n|---|---|---|\n";

@@ -53,7 +53,9 @@ inline Eigen::MatrixXd imu_rotation(double misalign_deg) {
 // The model's matrices of a structure at its parameters' values.
 inline void matrices(const sysid::StateSpaceStructure& s, Eigen::MatrixXd* a, Eigen::MatrixXd* b) {
   const std::vector<double> th = s.values();
-  auto v = [&](const sysid::StateSpaceStructure::Entry& e) { return e.parameter < 0 ? e.value : e.value * th[e.parameter]; };
+  auto v = [&](const sysid::StateSpaceStructure::Entry& e) {
+    return e.parameter < 0 ? e.value : e.value * th[e.parameter];
+  };
   a->resize(5, 5);
   b->resize(5, 3);
   for (int r = 0; r < 5; ++r) {

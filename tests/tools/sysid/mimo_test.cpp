@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Multi-input frequency responses (MISOSA) and the state-space fit (DERIVID) on logs of a
 // coupled craft flown by quad-model's 6-DOF model (mimo_synth.h): the conditioned responses
-// against the truth where the plain
-// single-input ones are biased, the derivatives within their Cramer-Rao bounds over seeds,
-// undeterminable parameters named, and the structure reader's refusals.
+// against the truth where the plain single-input ones are biased, the derivatives within their
+// Cramer-Rao bounds over seeds, undeterminable parameters named, doublet validation, and the
+// structure reader's refusals.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -61,10 +61,11 @@ TEST(Mimo, ConditioningRecoversTheDirectResponsesWhereSingleInputIsBiased) {
   for (size_t axis = 0; axis < 2; ++axis) {
     const Errors cond = errors(fr, truth, axis, axis, false);
     const Errors single = errors(fr, truth, axis, axis, true);
-    std::printf("%s: conditioned %.3f dB %.2f deg (bias %+.3f dB %+.2f deg), single-input %.3f dB %.2f deg "
-                "(bias %+.3f dB %+.2f deg), %d points\n",
-                axis ? "q/pitch" : "p/roll", cond.mag_db, cond.phase_deg, cond.bias_mag_db, cond.bias_phase_deg,
-                single.mag_db, single.phase_deg, single.bias_mag_db, single.bias_phase_deg, cond.n);
+    std::printf(
+        "%s: conditioned %.3f dB %.2f deg (bias %+.3f dB %+.2f deg), single-input %.3f dB %.2f deg "
+        "(bias %+.3f dB %+.2f deg), %d points\n",
+        axis ? "q/pitch" : "p/roll", cond.mag_db, cond.phase_deg, cond.bias_mag_db, cond.bias_phase_deg, single.mag_db,
+        single.phase_deg, single.bias_mag_db, single.bias_phase_deg, cond.n);
     ASSERT_GE(cond.n, 30);
     EXPECT_LT(cond.mag_db, 0.5);
     EXPECT_LT(cond.phase_deg, 2.5);
@@ -107,8 +108,8 @@ TEST(Mimo, ARecordsPlaceInTheLogDoesNotChangeItsResponse) {
   const sysid::StateSpaceStructure truth = mimo_synth::truth();
   const mimo_synth::Noise quiet{0.002, 0.0004};
   const sysid::MimoResponse last = response(mimo_synth::fly(5, false, quiet));
-  const sysid::MimoResponse first = response(mimo_synth::fly(5, false, quiet, 75.0, mimo_synth::kMisalignDeg,
-                                                             mimo_synth::Amplitude(), {2, 1, 0}));
+  const sysid::MimoResponse first =
+      response(mimo_synth::fly(5, false, quiet, 75.0, mimo_synth::kMisalignDeg, mimo_synth::Amplitude(), {2, 1, 0}));
   for (const sysid::MimoResponse* fr : {&last, &first}) {
     const Errors e = errors(*fr, truth, 2, 2, false);
     std::printf("r/yaw flown %s: %.3f dB %.2f deg\n", fr == &last ? "last" : "first", e.mag_db, e.phase_deg);
@@ -236,9 +237,10 @@ TEST(StateSpace, ValidatesOnDoubletsOfEveryAxis) {
     const std::vector<sysid::Validation> v = sysid::validate_state_space(f.model, data.records[r], data.dt_s);
     const std::vector<sysid::Validation> v0 = sysid::validate_state_space(model, data.records[r], data.dt_s);
     const std::vector<sysid::Validation> vt = sysid::validate_state_space(truth, data.records[r], data.dt_s);
-    std::printf("record %zu rate: identified theil %.3f rms %.4f, truth rms %.4f, uncoupled start rms %.4f "
-                "(peak %.3f)\n",
-                r, v[r].theil, v[r].rms_error, vt[r].rms_error, v0[r].rms_error, v[r].measured_peak);
+    std::printf(
+        "record %zu rate: identified theil %.3f rms %.4f, truth rms %.4f, uncoupled start rms %.4f "
+        "(peak %.3f)\n",
+        r, v[r].theil, v[r].rms_error, vt[r].rms_error, v0[r].rms_error, v[r].measured_peak);
     // The excited axis' rate: the identified model follows it to within the noise, as the
     // truth does; the uncoupled start (the model's own linearization) does markedly worse on
     // the coupled axes (its error beyond the noise is about five times the identified one's).

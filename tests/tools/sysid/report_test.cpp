@@ -62,16 +62,16 @@ int lines(const std::string& s) { return (int)std::count(s.begin(), s.end(), '\n
 // A log being assembled: records one after the other, trim between them.
 struct LogBuilder {
   static constexpr double kDt = 0.01;
-  std::vector<std::string> names = {"t_s",         "flags",       "script",       "script_axis",
-                                    "script_kind", "roll_sp_rad", "pitch_sp_rad", "yaw_rate_sp",
-                                    "roll_rad",    "pitch_rad",   "r_rad_s",      "u2",
-                                    "u3",          "u4",          "p_rad_s",      "q_rad_s"};
+  std::vector<std::string> names = {
+      "t_s",      "flags",     "script",  "script_axis", "script_kind", "roll_sp_rad", "pitch_sp_rad", "yaw_rate_sp",
+      "roll_rad", "pitch_rad", "r_rad_s", "u2",          "u3",          "u4",          "p_rad_s",      "q_rad_s"};
   std::vector<std::vector<double>> rows;
   bool with_kind = true;
   double t = 0;
 
   void trim(double seconds) {
-    for (long k = 0; k < std::lround(seconds / kDt); ++k) rows.push_back({t += kDt, 0x10, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0});
+    for (long k = 0; k < std::lround(seconds / kDt); ++k)
+      rows.push_back({t += kDt, 0x10, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0});
   }
   // A record of the closed loop (or any trace in the log's names) as one script segment.
   void add(const model::ScriptTrace& tr, int axis, int kind) {
@@ -81,8 +81,8 @@ struct LogBuilder {
     for (size_t k = 0; k < s.size(); ++k) {
       rows.push_back({t += kDt, 0x30, s[k], (double)axis, (double)kind, (*tr.column("roll_sp_rad"))[k],
                       (*tr.column("pitch_sp_rad"))[k], (*tr.column("yaw_rate_sp"))[k], (*tr.column("roll_rad"))[k],
-                      (*tr.column("pitch_rad"))[k], (*tr.column("r_rad_s"))[k], at("u2", k), at("u3", k),
-                      at("u4", k), at("p_rad_s", k), at("q_rad_s", k)});
+                      (*tr.column("pitch_rad"))[k], (*tr.column("r_rad_s"))[k], at("u2", k), at("u3", k), at("u4", k),
+                      at("p_rad_s", k), at("q_rad_s", k)});
     }
   }
   void add_noise(double roll_noise, unsigned seed) {
