@@ -1,2 +1,2 @@
 # SPDX-License-Identifier: BSD-3-Clause
-quad_library(telemetry SOURCES framing.cpp messages.cpp mission.cpp streams.cpp DEPENDS quad_types hal_headers)
+quad_library(telemetry SOURCES framing.cpp messages.cpp mission.cpp streams.cpp ground.cpp DEPENDS quad_types hal_headers)

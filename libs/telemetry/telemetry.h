@@ -512,3 +512,6 @@ struct TxStats {
 bool admit_frame(TxStats& stats, uint8_t frame_bytes, uint8_t tx_space);
 
 }  // namespace telemetry
+
+// The ground station's side (host tools): ground.h.
+#include "ground.h"  // IWYU pragma: export
