@@ -60,10 +60,16 @@ void print_stats(const char* what, const DirectionStats& s) {
   std::printf("%s %s\n", what, format_stats(s).c_str());
 }
 
-int run_watch(Gcs& g, bool once, int count, double interval_s, double wait_s) {
+std::string format_seconds(double s) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", s);
+  return b;
+}
+
+int run_watch(Gcs& g, const std::string& link_name, bool once, int count, double interval_s, double wait_s) {
   const bool tty = isatty(STDOUT_FILENO) != 0 && !once && count == 0;
   if (!g.connect(wait_s)) {
-    throw cli_io::BadInput("no HEARTBEAT from the craft within " + std::to_string((int)wait_s) + " s");
+    throw cli_io::BadInput("no HEARTBEAT from the craft on " + link_name + " within " + format_seconds(wait_s) + " s");
   }
   if (once) {  // one full picture: the streams that come at all come within a couple of seconds
     g.pump(wait_s, [&](const telemetry::GroundFrame&) {
@@ -77,6 +83,10 @@ int run_watch(Gcs& g, bool once, int count, double interval_s, double wait_s) {
     if (tty) std::fputs("\x1b[H\x1b[2J", stdout);
     std::printf("%s%s", render(g.view(), g.stats(), nullptr).c_str(), tty ? "" : "\n");
     std::fflush(stdout);
+  }
+  if (once && !(g.view().have_attitude && g.view().have_status)) {
+    throw cli_io::BadInput(std::string("no ") + (g.view().have_attitude ? "SYS_STATUS" : "ATTITUDE") +
+                           " from the craft within " + format_seconds(wait_s) + " s");
   }
   return 0;
 }
@@ -185,10 +195,10 @@ int main(int argc, char** argv) {
     }
     Endpoint link(craft_spec(where, true));
     Gcs g(link, go, std::cerr);
-    if (watch_flag || watch->parsed()) return run_watch(g, once, count, interval_s, wait_s);
+    if (watch_flag || watch->parsed()) return run_watch(g, link.describe(), once, count, interval_s, wait_s);
     if (!g.connect(wait_s)) {
-      throw cli_io::BadInput("no HEARTBEAT from the craft on " + link.describe() + " within " +
-                             std::to_string((int)wait_s) + " s");
+      throw cli_io::BadInput("no HEARTBEAT from the craft on " + link.describe() + " within " + format_seconds(wait_s) +
+                             " s");
     }
     if (params->parsed()) {
       for (const std::string& s : sets) {

@@ -28,10 +28,10 @@ int32_t degrees_e7(double deg, double limit, const std::string& where, const cha
   return (int32_t)std::lround(deg * 1e7);
 }
 
-float number(const nlohmann::json& v, const std::string& where) {
+double number(const nlohmann::json& v, const std::string& where) {
   if (v.is_null()) return NAN;
   if (!v.is_number()) throw cli_io::BadInput(where + ": a parameter is not a number");
-  return (float)v.get<double>();
+  return v.get<double>();
 }
 
 std::vector<MissionItem> read_plan(const std::string& path, const std::string& text) {
@@ -67,12 +67,12 @@ std::vector<MissionItem> read_plan(const std::string& path, const std::string& t
     m.frame = (uint8_t)frame;
     m.autocontinue = it.value("autoContinue", true) ? 1 : 0;
     const auto& p = it["params"];
-    for (int i = 0; i < 4; ++i) m.param[i] = number(p[(size_t)i], where);
-    const float lat = number(p[4], where), lon = number(p[5], where), alt = number(p[6], where);
+      for (int i = 0; i < 4; ++i) m.param[i] = (float)number(p[(size_t)i], where);
+    const double lat = number(p[4], where), lon = number(p[5], where), alt = number(p[6], where);
     m.lat_e7 = degrees_e7(lat, 90, where, "latitude");
     m.lon_e7 = degrees_e7(lon, 180, where, "longitude");
     if (!std::isfinite(alt)) throw cli_io::BadInput(where + ": no altitude");
-    m.alt_m = alt;
+    m.alt_m = (float)alt;
     out.push_back(m);
   }
   return out;
