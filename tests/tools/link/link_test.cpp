@@ -38,7 +38,7 @@ std::vector<GroundFrame> parse_all(const std::vector<uint8_t>& bytes, LinkCounte
 
 // ---- the parser and the decoders ----------------------------------------------------------------
 
-TEST(GroundParser, DecodesTheCraftsLongMessagesThatTheFirmwareParserCannotHold) {
+TEST(LinkGroundParser, DecodesTheCraftsLongMessagesThatTheFirmwareParserCannotHold) {
   Sender s;
   SysStatus st{};
   st.sensors_present = 0x0220FC2F;
@@ -78,7 +78,7 @@ TEST(GroundParser, DecodesTheCraftsLongMessagesThatTheFirmwareParserCannotHold) 
   EXPECT_EQ(c.stats().bad_crc, 0U);
 }
 
-TEST(GroundParser, CountsBadCrcNoiseAndUncheckedIdsAndStaysInStep) {
+TEST(LinkGroundParser, CountsBadCrcNoiseAndUncheckedIdsAndStaysInStep) {
   Sender s;
   std::vector<uint8_t> bytes = {0x00, 0x55, 0x13};  // line noise
   auto hb = frame_of(s, quadrotor_heartbeat(true, 1, MavState::kActive));
@@ -107,7 +107,7 @@ TEST(GroundParser, CountsBadCrcNoiseAndUncheckedIdsAndStaysInStep) {
   EXPECT_EQ(st.lost, 1U);
 }
 
-TEST(GroundParser, MavlinkOneAndTheDeprecatedMissionRequest) {
+TEST(LinkGroundParser, MavlinkOneAndTheDeprecatedMissionRequest) {
   Sender s;
   s.version = Version::kV1;
   auto hb = frame_of(s, quadrotor_heartbeat(true, 4, MavState::kActive));
@@ -155,7 +155,7 @@ TEST(LinkCounter, SequenceGapsAreLossDuplicatesAreNot) {
   EXPECT_NEAR(st.loss_pct(), 100.0 * 30 / 301, 1e-9);
 }
 
-TEST(CraftView, RendersStateAndCollectsEvents) {
+TEST(LinkCraftView, RendersStateAndCollectsEvents) {
   Sender s;
   LinkCounter c;
   CraftView v;
@@ -200,7 +200,7 @@ int exit_code_of(const std::function<void()>& f, std::string* message) {
   return 0;
 }
 
-TEST(MissionFile, CsvRowsBecomeWaypointsAboveHome) {
+TEST(LinkMissionFile, CsvRowsBecomeWaypointsAboveHome) {
   const auto items = read_mission(temp_file("m.csv",
                                             "lat_deg,lon_deg,alt_m,hold_s\n"
                                             "# three points\n"
@@ -218,7 +218,7 @@ TEST(MissionFile, CsvRowsBecomeWaypointsAboveHome) {
   EXPECT_FLOAT_EQ(items[2].param[1], 1.5F);
 }
 
-TEST(MissionFile, QGroundControlPlan) {
+TEST(LinkMissionFile, QGroundControlPlan) {
   const auto items = read_mission(temp_file("m.plan", R"({"fileType": "Plan", "version": 1,
     "mission": {"items": [
       {"type": "SimpleItem", "command": 22, "frame": 3, "autoContinue": true, "doJumpId": 1,
@@ -234,7 +234,7 @@ TEST(MissionFile, QGroundControlPlan) {
   EXPECT_FLOAT_EQ(items[1].param[0], 1.0F);
 }
 
-TEST(MissionFile, BadFilesSayWhereAndWhy) {
+TEST(LinkMissionFile, BadFilesSayWhereAndWhy) {
   std::string m;
   EXPECT_EQ(exit_code_of([] { read_mission(temp_file("b1.csv", "47.1,8.2,10\n91,8,10\n")); }, &m), 1);
   EXPECT_NE(m.find("b1.csv:2: latitude"), std::string::npos) << m;
@@ -272,7 +272,7 @@ struct Session {
   }
 };
 
-TEST(Gcs, ListsEveryParameterEvenWhenTheStreamLosesSomeAndRepeatsOthers) {
+TEST(LinkGcs, ListsEveryParameterEvenWhenTheStreamLosesSomeAndRepeatsOthers) {
   Session s;
   // PARAM_VALUE: the 2nd and 4th of the list lost, the 3rd sent twice.
   s.craft.out_fate = [](uint32_t id, int n) { return id == msg::kParamValue ? (n == 1 || n == 3 ? 1 : n == 2 ? 2 : 0) : 0; };
@@ -286,14 +286,14 @@ TEST(Gcs, ListsEveryParameterEvenWhenTheStreamLosesSomeAndRepeatsOthers) {
   EXPECT_NE(s.events.str().find("parameter #1 of 5 missing"), std::string::npos) << s.events.str();
 }
 
-TEST(Gcs, ListRetriesARequestListThatWasLost) {
+TEST(LinkGcs, ListRetriesARequestListThatWasLost) {
   Session s;
   s.craft.in_lost = [](uint32_t id, int n) { return id == msg::kParamRequestList && n < 2; };
   s.open();
   EXPECT_EQ(s.gcs->list_params().size(), 5U);
 }
 
-TEST(Gcs, SetIsConfirmedByTheValueComingBackAndSurvivesALostSet) {
+TEST(LinkGcs, SetIsConfirmedByTheValueComingBackAndSurvivesALostSet) {
   Session s;
   s.craft.in_lost = [](uint32_t id, int n) { return id == msg::kParamSet && n == 0; };
   s.open();
@@ -304,7 +304,7 @@ TEST(Gcs, SetIsConfirmedByTheValueComingBackAndSurvivesALostSet) {
   EXPECT_EQ(s.craft.param_sets.load(), 1);  // the first was lost on the way: only the re-sent one came
 }
 
-TEST(Gcs, ARefusedSetIsExitThreeAndTheCraftsReasonIsReported) {
+TEST(LinkGcs, ARefusedSetIsExitThreeAndTheCraftsReasonIsReported) {
   Session s;
   s.open();
   std::string m;
@@ -313,7 +313,7 @@ TEST(Gcs, ARefusedSetIsExitThreeAndTheCraftsReasonIsReported) {
   EXPECT_NE(s.events.str().find("WARNING: PARAM: BATT_LOW_V out of range 10..20"), std::string::npos) << s.events.str();
 }
 
-TEST(Gcs, AnUnknownParameterIsNoAnswerAfterTheRetries) {
+TEST(LinkGcs, AnUnknownParameterIsNoAnswerAfterTheRetries) {
   Session s;
   s.open();
   std::string m;
@@ -322,7 +322,7 @@ TEST(Gcs, AnUnknownParameterIsNoAnswerAfterTheRetries) {
   EXPECT_EQ(exit_code_of([&] { s.gcs->get_param("SEVENTEEN_CHARS_X"); }, &m), cli_io::kCommandLine);
 }
 
-TEST(Gcs, MissionUploadSurvivesLostItemsLostRequestsAndDuplicates) {
+TEST(LinkGcs, MissionUploadSurvivesLostItemsLostRequestsAndDuplicates) {
   Session s;
   // The craft loses the first MISSION_COUNT and the 2nd item; its 2nd MISSION_REQUEST_INT is lost
   // and its 3rd sent twice.
@@ -354,7 +354,7 @@ TEST(Gcs, MissionUploadSurvivesLostItemsLostRequestsAndDuplicates) {
   EXPECT_NE(ev.find("MISSION_ITEM_REACHED 2"), std::string::npos) << ev;
 }
 
-TEST(Gcs, MissionUploadGivesUpAndCancelsWhenTheCraftNeverAsks) {
+TEST(LinkGcs, MissionUploadGivesUpAndCancelsWhenTheCraftNeverAsks) {
   Session s;
   s.craft.in_lost = [](uint32_t id, int) { return id == msg::kMissionCount; };
   s.open();
@@ -364,7 +364,7 @@ TEST(Gcs, MissionUploadGivesUpAndCancelsWhenTheCraftNeverAsks) {
   EXPECT_NE(m.find("no answer from the craft after 5 tries (MISSION_COUNT); cancelled"), std::string::npos) << m;
 }
 
-TEST(Gcs, ArmReportsTheAckAndRetriesWithTheConfirmationCountingUp) {
+TEST(LinkGcs, ArmReportsTheAckAndRetriesWithTheConfirmationCountingUp) {
   Session s;
   s.craft.in_lost = [](uint32_t id, int n) { return id == msg::kCommandLong && n == 0; };
   s.open();
@@ -378,7 +378,7 @@ TEST(Gcs, ArmReportsTheAckAndRetriesWithTheConfirmationCountingUp) {
   EXPECT_EQ(s.craft.confirmations[0], 1);
 }
 
-TEST(Gcs, ARefusedArmIsDeniedWithThePrearmReasonAndForceOverrides) {
+TEST(LinkGcs, ARefusedArmIsDeniedWithThePrearmReasonAndForceOverrides) {
   Session s;
   s.craft.refuse_arm = true;
   s.open();
@@ -422,7 +422,7 @@ std::vector<uint8_t> read_for(int fd, size_t want, sockaddr_in* from = nullptr, 
   return got;
 }
 
-TEST(Bridge, PassesBytesBothWaysUnchangedAndCountsWhatItSaw) {
+TEST(LinkBridge, PassesBytesBothWaysUnchangedAndCountsWhatItSaw) {
   int master = -1, slave = -1;
   char name[128];
   ASSERT_EQ(::openpty(&master, &slave, name, nullptr, nullptr), 0);
@@ -484,7 +484,7 @@ TEST(Bridge, PassesBytesBothWaysUnchangedAndCountsWhatItSaw) {
   ::close(slave);
 }
 
-TEST(Bridge, AttachesToAUdpCraftAndTellsItWhereToSend) {
+TEST(LinkBridge, AttachesToAUdpCraftAndTellsItWhereToSend) {
   fake::Craft craft;  // stands in for quad-sitl --udp: silent until it hears from us
   craft.start();
   int gcs_port = 0;
@@ -529,7 +529,7 @@ ToolRun run(const std::string& args) {
   return r;
 }
 
-TEST(Cli, BadCommandLinesAreExitTwoWithOneLine) {
+TEST(LinkCli, BadCommandLinesAreExitTwoWithOneLine) {
   for (const char* args : {"--bogus", "--serial /dev/ttyUSB0 --baud 12345", "", "--serial /dev/x --udp 127.0.0.1:5",
                            "--udp nohost:12", "--udp 127.0.0.1:99999", "params --set X", "params --set X=abc",
                            "watch --count 0", "mission upload", "--timeout -1", "--listen 14550"}) {
@@ -540,7 +540,7 @@ TEST(Cli, BadCommandLinesAreExitTwoWithOneLine) {
   }
 }
 
-TEST(Cli, AMissingPortOrASilentCraftIsExitOneWithTheReason) {
+TEST(LinkCli, AMissingPortOrASilentCraftIsExitOneWithTheReason) {
   ToolRun r = run("--serial /dev/ttyUSB_quad_link_test");
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("/dev/ttyUSB_quad_link_test: no such serial port"), std::string::npos) << r.err;
@@ -555,7 +555,7 @@ TEST(Cli, AMissingPortOrASilentCraftIsExitOneWithTheReason) {
   ::close(silent);
 }
 
-TEST(Cli, TheToolAgainstTheFakeCraft) {
+TEST(LinkCli, TheToolAgainstTheFakeCraft) {
   fake::Craft craft;
   craft.refuse_arm = true;
   craft.start();
