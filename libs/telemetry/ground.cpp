@@ -66,14 +66,14 @@ namespace {
 // Messages outside the craft's table that a bridge sees (QGroundControl and MAVProxy send some).
 // id, MAVLink 1 length, MAVLink 2 length, CRC_EXTRA; checked against mavlink-mappings.
 const MessageInfo kGroundOnly[] PROGMEM = {
-    {2, 12, 12, 137, 0},                     // SYSTEM_TIME
-    {4, 14, 14, 237, 0},                     // PING
-    {msg::kMissionRequest, 4, 5, 230, 0},    // MISSION_REQUEST
-    {66, 6, 6, 148, 0},                      // REQUEST_DATA_STREAM
-    {69, 11, 30, 243, 0},                    // MANUAL_CONTROL
-    {75, 35, 35, 158, 0},                    // COMMAND_INT
-    {111, 16, 18, 34, 0},                    // TIMESYNC
-    {242, 52, 60, 104, 0},                   // HOME_POSITION
+    {2, 12, 12, 137, 0},                   // SYSTEM_TIME
+    {4, 14, 14, 237, 0},                   // PING
+    {msg::kMissionRequest, 4, 5, 230, 0},  // MISSION_REQUEST
+    {66, 6, 6, 148, 0},                    // REQUEST_DATA_STREAM
+    {69, 11, 30, 243, 0},                  // MANUAL_CONTROL
+    {75, 35, 35, 158, 0},                  // COMMAND_INT
+    {111, 16, 18, 34, 0},                  // TIMESYNC
+    {242, 52, 60, 104, 0},                 // HOME_POSITION
 };
 constexpr uint8_t kGroundOnlyCount = sizeof(kGroundOnly) / sizeof(kGroundOnly[0]);
 

@@ -50,8 +50,8 @@ struct GroundFrame {
   uint8_t component_id;
   uint8_t sequence;
   Version version;
-  bool checked;    // false: an id without a known CRC_EXTRA, so its CRC could not be checked
-  uint8_t length;  // payload bytes on the wire
+  bool checked;                          // false: an id without a known CRC_EXTRA, so its CRC could not be checked
+  uint8_t length;                        // payload bytes on the wire
   uint8_t payload[kMaxAnyPayloadBytes];  // zero-filled up to the message's full length
 };
 

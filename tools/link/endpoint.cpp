@@ -22,8 +22,8 @@ struct Rate {
   int baud;
   speed_t speed;
 };
-const Rate kRates[] = {{1200, B1200},     {2400, B2400},     {4800, B4800},     {9600, B9600},
-                       {19200, B19200},   {38400, B38400},   {57600, B57600},   {115200, B115200},
+const Rate kRates[] = {{1200, B1200},     {2400, B2400},     {4800, B4800},    {9600, B9600},
+                       {19200, B19200},   {38400, B38400},   {57600, B57600},  {115200, B115200},
                        {230400, B230400}, {460800, B460800}, {921600, B921600}};
 
 std::string errno_text(int e) { return std::strerror(e); }
@@ -94,7 +94,8 @@ Endpoint::Endpoint(const EndpointSpec& spec) : spec_(spec) {
       const int e = errno;
       ::close(fd_);
       fd_ = -1;
-      throw cli_io::BadInput(spec.device + ": cannot set " + std::to_string(spec.baud) + " baud (" + errno_text(e) + ")");
+      throw cli_io::BadInput(spec.device + ": cannot set " + std::to_string(spec.baud) + " baud (" + errno_text(e) +
+                             ")");
     }
     tcflush(fd_, TCIOFLUSH);
     have_peer_ = true;
@@ -173,8 +174,8 @@ bool Endpoint::write(const uint8_t* p, size_t n) {
     dropped_ += n;
     return false;
   }
-  const ssize_t sent = ::sendto(fd_, p, n, MSG_DONTWAIT, reinterpret_cast<const sockaddr*>(peer_.data()),
-                                (socklen_t)peer_.size());
+  const ssize_t sent =
+      ::sendto(fd_, p, n, MSG_DONTWAIT, reinterpret_cast<const sockaddr*>(peer_.data()), (socklen_t)peer_.size());
   if (sent != (ssize_t)n) {
     dropped_ += n;  // nobody listening (ECONNREFUSED) or a full socket buffer
     return false;

@@ -32,16 +32,27 @@ Clock::duration secs(double s) { return std::chrono::duration_cast<Clock::durati
 }  // namespace
 
 std::string result_name(uint8_t r) {
-  static const char* const kNames[] = {"ACCEPTED", "TEMPORARILY_REJECTED", "DENIED", "UNSUPPORTED",
-                                       "FAILED", "IN_PROGRESS", "CANCELLED"};
+  static const char* const kNames[] = {"ACCEPTED", "TEMPORARILY_REJECTED", "DENIED",   "UNSUPPORTED",
+                                       "FAILED",   "IN_PROGRESS",          "CANCELLED"};
   return r < 7 ? std::string("MAV_RESULT_") + kNames[r] : "MAV_RESULT " + std::to_string(r);
 }
 
 std::string mission_result_name(uint8_t r) {
-  static const char* const kNames[] = {"ACCEPTED",      "ERROR",         "UNSUPPORTED_FRAME", "UNSUPPORTED",
-                                       "NO_SPACE",      "INVALID",       "INVALID_PARAM1",    "INVALID_PARAM2",
-                                       "INVALID_PARAM3", "INVALID_PARAM4", "INVALID_PARAM5_X", "INVALID_PARAM6_Y",
-                                       "INVALID_PARAM7", "INVALID_SEQUENCE", "DENIED"};
+  static const char* const kNames[] = {"ACCEPTED",
+                                       "ERROR",
+                                       "UNSUPPORTED_FRAME",
+                                       "UNSUPPORTED",
+                                       "NO_SPACE",
+                                       "INVALID",
+                                       "INVALID_PARAM1",
+                                       "INVALID_PARAM2",
+                                       "INVALID_PARAM3",
+                                       "INVALID_PARAM4",
+                                       "INVALID_PARAM5_X",
+                                       "INVALID_PARAM6_Y",
+                                       "INVALID_PARAM7",
+                                       "INVALID_SEQUENCE",
+                                       "DENIED"};
   if (r < 15) return std::string("MAV_MISSION_") + kNames[r];
   if (r == kMissionOperationCancelled) return "MAV_MISSION_OPERATION_CANCELLED";
   return "MAV_MISSION_RESULT " + std::to_string(r);
@@ -274,10 +285,10 @@ void Gcs::upload_mission(const std::vector<MissionItem>& items) {
       cancel.target_component = target_component_;
       cancel.type = kMissionOperationCancelled;
       send(cancel);
-      throw cli_io::Error(cli_io::kBadInput, "mission upload: no answer from the craft after " +
-                                                 std::to_string(o_.retries + 1) + " tries (" +
-                                                 (last_sent < 0 ? "MISSION_COUNT" : "item " + std::to_string(last_sent + 1)) +
-                                                 "); cancelled");
+      throw cli_io::Error(cli_io::kBadInput,
+                          "mission upload: no answer from the craft after " + std::to_string(o_.retries + 1) +
+                              " tries (" + (last_sent < 0 ? "MISSION_COUNT" : "item " + std::to_string(last_sent + 1)) +
+                              "); cancelled");
     }
     if (last_sent < 0) {
       send_count();

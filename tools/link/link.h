@@ -84,8 +84,8 @@ struct DirectionStats {
   uint64_t unchecked = 0;  // ids whose CRC_EXTRA this tool does not know
   uint64_t bad_crc = 0;
   uint64_t noise_bytes = 0;
-  uint64_t lost = 0;        // frames missing by the senders' sequence numbers
-  uint64_t duplicates = 0;  // a sequence number again, or one from the past
+  uint64_t lost = 0;           // frames missing by the senders' sequence numbers
+  uint64_t duplicates = 0;     // a sequence number again, or one from the past
   uint64_t dropped_bytes = 0;  // what the far side could not take (set by the bridge)
   double loss_pct() const;     // lost / (frames + unchecked + lost)
 };
@@ -105,8 +105,8 @@ class LinkCounter {
 
 // ---- the craft as the link shows it -------------------------------------------------------------------
 struct CraftView {
-  bool have_heartbeat = false, have_attitude = false, have_status = false, have_gps = false,
-       have_position = false, have_mission = false;
+  bool have_heartbeat = false, have_attitude = false, have_status = false, have_gps = false, have_position = false,
+       have_mission = false;
   uint8_t system_id = 0, component_id = 0;
   telemetry::GcsHeartbeat heartbeat{};
   telemetry::Attitude attitude{};

@@ -36,9 +36,10 @@ struct Where {
 EndpointSpec craft_spec(const Where& w, bool listen_allowed) {
   const int given = (!w.serial.empty()) + (!w.udp.empty()) + (w.listen != 0);
   if (given == 0) {
-    throw cli_io::CommandLineError(std::string("say where the craft is: --serial DEV (the ground XBee), --udp HOST:PORT "
-                                               "(quad-sitl --udp PORT)") +
-                                   (listen_allowed ? " or --listen PORT (a bridge sending to us)" : ""));
+    throw cli_io::CommandLineError(
+        std::string("say where the craft is: --serial DEV (the ground XBee), --udp HOST:PORT "
+                    "(quad-sitl --udp PORT)") +
+        (listen_allowed ? " or --listen PORT (a bridge sending to us)" : ""));
   }
   if (given > 1) throw cli_io::CommandLineError("give only one of --serial, --udp, --listen");
   if (!w.serial.empty()) {
@@ -56,9 +57,7 @@ EndpointSpec craft_spec(const Where& w, bool listen_allowed) {
   return s;
 }
 
-void print_stats(const char* what, const DirectionStats& s) {
-  std::printf("%s %s\n", what, format_stats(s).c_str());
-}
+void print_stats(const char* what, const DirectionStats& s) { std::printf("%s %s\n", what, format_stats(s).c_str()); }
 
 std::string format_seconds(double s) {
   char b[32];
@@ -94,8 +93,9 @@ int run_watch(Gcs& g, const std::string& link_name, bool once, int count, double
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"The ground end of the MAVLink telemetry link: a serial-to-UDP bridge for QGroundControl / MAVProxy, "
-               "a terminal view, and a scripted ground station (parameters, missions, arming)"};
+  CLI::App app{
+      "The ground end of the MAVLink telemetry link: a serial-to-UDP bridge for QGroundControl / MAVProxy, "
+      "a terminal view, and a scripted ground station (parameters, missions, arming)"};
   app.set_version_flag("--version", QUAD_TOOL_VERSION);
   app.require_subcommand(0, 1);
   app.fallthrough();
@@ -123,7 +123,8 @@ int main(int argc, char** argv) {
       ->check(cli_io::at_least(0));
   app.add_flag("--watch", watch_flag, "bridge: show the watch view while bridging (alone: the same as `watch`)");
   app.add_option("--sysid", sysid, "our MAVLink system id (default 255, QGroundControl's)")->check(CLI::Range(1, 255));
-  app.add_option("--target", target, "the craft's system id (default: the first craft heard)")->check(CLI::Range(1, 255));
+  app.add_option("--target", target, "the craft's system id (default: the first craft heard)")
+      ->check(CLI::Range(1, 255));
   app.add_option("--timeout", go.timeout_s, "seconds to wait for each answer before asking again (default 1.5)")
       ->check(cli_io::within(0.05, 60));
   app.add_option("--retries", go.retries, "times a request is asked again before giving up (default 5)")
@@ -136,7 +137,8 @@ int main(int argc, char** argv) {
   int count = 0;
   double interval_s = 1;
   watch->add_flag("--once", once, "print one view once HEARTBEAT, ATTITUDE and SYS_STATUS came, then exit");
-  watch->add_option("--count", count, "print this many views, --interval apart, then exit")->check(CLI::Range(1, 1000000));
+  watch->add_option("--count", count, "print this many views, --interval apart, then exit")
+      ->check(CLI::Range(1, 1000000));
   watch->add_option("--interval", interval_s, "seconds between views (default 1)")->check(cli_io::within(0.05, 3600));
 
   CLI::App* params = app.add_subcommand("params", "list the parameters, or get / set some (PARAM_* protocol)");
@@ -147,13 +149,15 @@ int main(int argc, char** argv) {
 
   CLI::App* mission = app.add_subcommand("mission", "the mission protocol");
   mission->require_subcommand(1);
-  CLI::App* upload = mission->add_subcommand("upload", "upload FILE (a QGroundControl .plan, or CSV lat_deg,lon_deg,alt_m)");
+  CLI::App* upload =
+      mission->add_subcommand("upload", "upload FILE (a QGroundControl .plan, or CSV lat_deg,lon_deg,alt_m)");
   std::string mission_file;
   double follow_s = 0;
   upload->add_option("FILE", mission_file, "the mission: NAME.plan (QGroundControl) or a CSV")->required();
-  upload->add_option("--follow", follow_s,
-                     "then report MISSION_ITEM_REACHED and STATUSTEXT for up to this many seconds, until the last "
-                     "item is reached (exit 1 if it is not)")
+  upload
+      ->add_option("--follow", follow_s,
+                   "then report MISSION_ITEM_REACHED and STATUSTEXT for up to this many seconds, until the last "
+                   "item is reached (exit 1 if it is not)")
       ->check(cli_io::above(0));
 
   bool force = false;
@@ -213,7 +217,9 @@ int main(int argc, char** argv) {
       }
       for (const std::string& s : sets) {
         const size_t eq = s.find('=');
-        std::printf("%s\n", format_param(g.set_param(s.substr(0, eq), (float)std::strtod(s.c_str() + eq + 1, nullptr))).c_str());
+        std::printf(
+            "%s\n",
+            format_param(g.set_param(s.substr(0, eq), (float)std::strtod(s.c_str() + eq + 1, nullptr))).c_str());
       }
       for (const std::string& n : gets) std::printf("%s\n", format_param(g.get_param(n)).c_str());
       if (sets.empty() && gets.empty()) {

@@ -50,8 +50,9 @@ std::vector<MissionItem> read_plan(const std::string& path, const std::string& t
   for (const auto& it : j["mission"]["items"]) {
     const std::string where = path + ": item " + std::to_string(++n);
     if (!it.is_object() || it.value("type", "") != "SimpleItem") {
-      throw cli_io::BadInput(where + ": only simple items are supported (a survey or other complex item: "
-                                     "convert it to waypoints in QGroundControl)");
+      throw cli_io::BadInput(where +
+                             ": only simple items are supported (a survey or other complex item: "
+                             "convert it to waypoints in QGroundControl)");
     }
     if (!it.contains("command") || !it["command"].is_number_integer() || !it.contains("params") ||
         !it["params"].is_array() || it["params"].size() != 7) {
@@ -67,7 +68,7 @@ std::vector<MissionItem> read_plan(const std::string& path, const std::string& t
     m.frame = (uint8_t)frame;
     m.autocontinue = it.value("autoContinue", true) ? 1 : 0;
     const auto& p = it["params"];
-      for (int i = 0; i < 4; ++i) m.param[i] = (float)number(p[(size_t)i], where);
+    for (int i = 0; i < 4; ++i) m.param[i] = (float)number(p[(size_t)i], where);
     const double lat = number(p[4], where), lon = number(p[5], where), alt = number(p[6], where);
     m.lat_e7 = degrees_e7(lat, 90, where, "latitude");
     m.lon_e7 = degrees_e7(lon, 180, where, "longitude");
@@ -123,7 +124,8 @@ std::vector<MissionItem> read_csv(const std::string& path) {
       m.param[i - 3] = (float)v[i];  // NAV_WAYPOINT: param1 hold time, param2 acceptance radius
     }
     out.push_back(m);
-    if (out.size() > kMaxItems) throw cli_io::BadInput(path + ": more than " + std::to_string(kMaxItems) + " waypoints");
+    if (out.size() > kMaxItems)
+      throw cli_io::BadInput(path + ": more than " + std::to_string(kMaxItems) + " waypoints");
   }
   return out;
 }

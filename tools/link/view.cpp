@@ -18,13 +18,13 @@ double DirectionStats::loss_pct() const {
 
 std::string format_stats(const DirectionStats& s) {
   char b[256];
-  std::snprintf(b, sizeof b,
-                "%llu bytes, %llu frames, %llu bad CRC, %llu lost (%.1f %%), %llu duplicate, %llu unchecked, %llu noise "
-                "bytes, %llu bytes dropped",
-                (unsigned long long)s.bytes, (unsigned long long)s.frames, (unsigned long long)s.bad_crc,
-                (unsigned long long)s.lost, s.loss_pct(), (unsigned long long)s.duplicates,
-                (unsigned long long)s.unchecked, (unsigned long long)s.noise_bytes,
-                (unsigned long long)s.dropped_bytes);
+  std::snprintf(
+      b, sizeof b,
+      "%llu bytes, %llu frames, %llu bad CRC, %llu lost (%.1f %%), %llu duplicate, %llu unchecked, %llu noise "
+      "bytes, %llu bytes dropped",
+      (unsigned long long)s.bytes, (unsigned long long)s.frames, (unsigned long long)s.bad_crc,
+      (unsigned long long)s.lost, s.loss_pct(), (unsigned long long)s.duplicates, (unsigned long long)s.unchecked,
+      (unsigned long long)s.noise_bytes, (unsigned long long)s.dropped_bytes);
   return b;
 }
 
@@ -85,8 +85,8 @@ std::string severity_name(uint8_t severity) {
 namespace {
 
 std::string state_name(uint8_t s) {
-  static const char* const kNames[] = {"UNINIT", "BOOT", "CALIBRATING", "STANDBY", "ACTIVE", "CRITICAL",
-                                       "EMERGENCY", "POWEROFF", "FLIGHT_TERMINATION"};
+  static const char* const kNames[] = {"UNINIT",   "BOOT",      "CALIBRATING", "STANDBY",           "ACTIVE",
+                                       "CRITICAL", "EMERGENCY", "POWEROFF",    "FLIGHT_TERMINATION"};
   return s < 9 ? kNames[s] : "state " + std::to_string(s);
 }
 
@@ -168,8 +168,8 @@ std::string render(const CraftView& v, const DirectionStats& from_craft, const D
     const GpsRawInt& g = v.gps;
     static const char* const kFix[] = {"no GPS", "no fix", "2D", "3D", "DGPS", "RTK float", "RTK fixed"};
     std::snprintf(b, sizeof b, "gps       %s, %u satellites, %.7f %.7f, %.1f m MSL, hdop %.2f\n",
-                  g.fix_type < 7 ? kFix[g.fix_type] : "fix ?", g.satellites_visible, g.lat_e7 * 1e-7,
-                  g.lon_e7 * 1e-7, g.alt_mm / 1000.0, g.eph == 0xFFFF ? NAN : g.eph / 100.0);
+                  g.fix_type < 7 ? kFix[g.fix_type] : "fix ?", g.satellites_visible, g.lat_e7 * 1e-7, g.lon_e7 * 1e-7,
+                  g.alt_mm / 1000.0, g.eph == 0xFFFF ? NAN : g.eph / 100.0);
     out += b;
   }
   if (v.have_position) {

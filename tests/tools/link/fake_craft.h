@@ -34,9 +34,11 @@ class Craft {
   // True: the n-th incoming message with this id is lost before the craft sees it.
   std::function<bool(uint32_t id, int n)> in_lost = [](uint32_t, int) { return false; };
 
-  std::vector<std::pair<std::string, float>> params = {
-      {"RATE_ROLL_KP", 0.08F}, {"RATE_ROLL_KI", 0.02F}, {"RATE_PITCH_KP", 0.08F}, {"BATT_LOW_V", 14.0F},
-      {"FS_TIMEOUT_S", 1.0F}};
+  std::vector<std::pair<std::string, float>> params = {{"RATE_ROLL_KP", 0.08F},
+                                                       {"RATE_ROLL_KI", 0.02F},
+                                                       {"RATE_PITCH_KP", 0.08F},
+                                                       {"BATT_LOW_V", 14.0F},
+                                                       {"FS_TIMEOUT_S", 1.0F}};
   bool armed = false;
   bool refuse_arm = false;     // pre-arm checks fail: DENIED and a STATUSTEXT
   bool report_reached = true;  // after an accepted mission: MISSION_ITEM_REACHED for each item

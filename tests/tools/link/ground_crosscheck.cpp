@@ -91,8 +91,9 @@ json fields_of(const GroundFrame& f) {
   MissionRequestInt req;
   MissionAck mack;
   if (decode(f, hb)) {
-    return {{"custom_mode", hb.custom_mode}, {"type", hb.type}, {"autopilot", hb.autopilot},
-            {"base_mode", hb.base_mode}, {"system_status", hb.system_status}, {"mavlink_version", hb.mavlink_version}};
+    return {{"custom_mode", hb.custom_mode},     {"type", hb.type},
+            {"autopilot", hb.autopilot},         {"base_mode", hb.base_mode},
+            {"system_status", hb.system_status}, {"mavlink_version", hb.mavlink_version}};
   }
   if (decode(f, st)) {
     return {{"onboard_control_sensors_present", st.sensors_present},
@@ -110,46 +111,80 @@ json fields_of(const GroundFrame& f) {
             {"battery_remaining", st.battery_remaining_pct}};
   }
   if (decode(f, at)) {
-    return {{"time_boot_ms", at.time_boot_ms}, {"roll", at.roll_rad}, {"pitch", at.pitch_rad}, {"yaw", at.yaw_rad},
-            {"rollspeed", at.rollspeed_rad_s}, {"pitchspeed", at.pitchspeed_rad_s}, {"yawspeed", at.yawspeed_rad_s}};
+    return {{"time_boot_ms", at.time_boot_ms}, {"roll", at.roll_rad},
+            {"pitch", at.pitch_rad},           {"yaw", at.yaw_rad},
+            {"rollspeed", at.rollspeed_rad_s}, {"pitchspeed", at.pitchspeed_rad_s},
+            {"yawspeed", at.yawspeed_rad_s}};
   }
   if (decode(f, gps)) {
-    return {{"time_usec", gps.time_usec}, {"lat", gps.lat_e7}, {"lon", gps.lon_e7}, {"alt", gps.alt_mm},
-            {"eph", gps.eph}, {"epv", gps.epv}, {"vel", gps.vel_cm_s}, {"cog", gps.cog_cdeg},
-            {"fix_type", gps.fix_type}, {"satellites_visible", gps.satellites_visible},
-            {"alt_ellipsoid", gps.alt_ellipsoid_mm}, {"h_acc", gps.h_acc_mm}, {"v_acc", gps.v_acc_mm},
-            {"vel_acc", gps.vel_acc_mm_s}, {"hdg_acc", gps.hdg_acc_degE5}, {"yaw", gps.yaw_cdeg}};
+    return {{"time_usec", gps.time_usec},
+            {"lat", gps.lat_e7},
+            {"lon", gps.lon_e7},
+            {"alt", gps.alt_mm},
+            {"eph", gps.eph},
+            {"epv", gps.epv},
+            {"vel", gps.vel_cm_s},
+            {"cog", gps.cog_cdeg},
+            {"fix_type", gps.fix_type},
+            {"satellites_visible", gps.satellites_visible},
+            {"alt_ellipsoid", gps.alt_ellipsoid_mm},
+            {"h_acc", gps.h_acc_mm},
+            {"v_acc", gps.v_acc_mm},
+            {"vel_acc", gps.vel_acc_mm_s},
+            {"hdg_acc", gps.hdg_acc_degE5},
+            {"yaw", gps.yaw_cdeg}};
   }
   if (decode(f, pos)) {
-    return {{"time_boot_ms", pos.time_boot_ms}, {"lat", pos.lat_e7}, {"lon", pos.lon_e7}, {"alt", pos.alt_mm},
-            {"relative_alt", pos.relative_alt_mm}, {"vx", pos.vx_cm_s}, {"vy", pos.vy_cm_s}, {"vz", pos.vz_cm_s},
+    return {{"time_boot_ms", pos.time_boot_ms},
+            {"lat", pos.lat_e7},
+            {"lon", pos.lon_e7},
+            {"alt", pos.alt_mm},
+            {"relative_alt", pos.relative_alt_mm},
+            {"vx", pos.vx_cm_s},
+            {"vy", pos.vy_cm_s},
+            {"vz", pos.vz_cm_s},
             {"hdg", pos.hdg_cdeg}};
   }
   if (decode(f, pv)) {
-    return {{"param_id", pv.param_id}, {"param_value", pv.param_value}, {"param_type", pv.param_type},
-            {"param_count", pv.param_count}, {"param_index", pv.param_index}};
+    return {{"param_id", pv.param_id},
+            {"param_value", pv.param_value},
+            {"param_type", pv.param_type},
+            {"param_count", pv.param_count},
+            {"param_index", pv.param_index}};
   }
   if (decode(f, ack)) {
-    return {{"command", ack.command}, {"result", ack.result}, {"progress", ack.progress},
-            {"result_param2", ack.result_param2}, {"target_system", ack.target_system},
+    return {{"command", ack.command},
+            {"result", ack.result},
+            {"progress", ack.progress},
+            {"result_param2", ack.result_param2},
+            {"target_system", ack.target_system},
             {"target_component", ack.target_component}};
   }
   if (decode(f, text)) {
     return {{"severity", text.severity}, {"text", text.text}, {"id", text.id}, {"chunk_seq", text.chunk_seq}};
   }
   if (decode(f, cur)) {
-    return {{"seq", cur.seq}, {"total", cur.total}, {"mission_state", cur.mission_state},
-            {"mission_mode", cur.mission_mode}, {"mission_id", cur.mission_id}, {"fence_id", cur.fence_id},
+    return {{"seq", cur.seq},
+            {"total", cur.total},
+            {"mission_state", cur.mission_state},
+            {"mission_mode", cur.mission_mode},
+            {"mission_id", cur.mission_id},
+            {"fence_id", cur.fence_id},
             {"rally_points_id", cur.rally_points_id}};
   }
   if (decode(f, reached)) return {{"seq", reached.seq}};
   if (decode(f, req)) {
-    return {{"seq", req.seq}, {"target_system", req.target_system}, {"target_component", req.target_component},
+    return {{"seq", req.seq},
+            {"target_system", req.target_system},
+            {"target_component", req.target_component},
             {"mission_type", req.mission_type}};
   }
   if (decode(f, mack)) {
-    return {{"target_system", mack.target_system}, {"target_component", mack.target_component},
-            {"type", mack.type}, {"mission_type", mack.mission_type}, {"opaque_id", mack.opaque_id}};
+    return {{"target_system", mack.target_system},
+            {"target_component", mack.target_component},
+            {"type", mack.type},
+            {"mission_type", mack.mission_type},
+            {"opaque_id", mack.opaque_id}};
   }
   return nullptr;
 }

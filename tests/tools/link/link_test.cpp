@@ -242,9 +242,13 @@ TEST(LinkMissionFile, BadFilesSayWhereAndWhy) {
   EXPECT_NE(m.find("b2.csv:1: expected lat_deg,lon_deg,alt_m"), std::string::npos) << m;
   EXPECT_EQ(exit_code_of([] { read_mission(temp_file("b3.csv", "# nothing\n")); }, &m), 1);
   EXPECT_NE(m.find("no waypoints"), std::string::npos) << m;
-  EXPECT_EQ(exit_code_of([] { read_mission(temp_file("b4.plan", "{\"mission\": {\"items\": [{\"type\": "
-                                                                 "\"ComplexItem\"}]}}")); },
-                         &m),
+  EXPECT_EQ(exit_code_of(
+                [] {
+                  read_mission(temp_file("b4.plan",
+                                         "{\"mission\": {\"items\": [{\"type\": "
+                                         "\"ComplexItem\"}]}}"));
+                },
+                &m),
             1);
   EXPECT_NE(m.find("only simple items"), std::string::npos) << m;
   EXPECT_EQ(exit_code_of([] { read_mission(temp_file("b5.plan", "{not json")); }, &m), 1);
@@ -275,7 +279,9 @@ struct Session {
 TEST(LinkGcs, ListsEveryParameterEvenWhenTheStreamLosesSomeAndRepeatsOthers) {
   Session s;
   // PARAM_VALUE: the 2nd and 4th of the list lost, the 3rd sent twice.
-  s.craft.out_fate = [](uint32_t id, int n) { return id == msg::kParamValue ? (n == 1 || n == 3 ? 1 : n == 2 ? 2 : 0) : 0; };
+  s.craft.out_fate = [](uint32_t id, int n) {
+    return id == msg::kParamValue ? (n == 1 || n == 3 ? 1 : n == 2 ? 2 : 0) : 0;
+  };
   s.open();
   const auto list = s.gcs->list_params();
   ASSERT_EQ(list.size(), 5U);
@@ -329,7 +335,9 @@ TEST(LinkGcs, MissionUploadSurvivesLostItemsLostRequestsAndDuplicates) {
   s.craft.in_lost = [](uint32_t id, int n) {
     return (id == msg::kMissionCount && n == 0) || (id == msg::kMissionItemInt && n == 1);
   };
-  s.craft.out_fate = [](uint32_t id, int n) { return id == msg::kMissionRequestInt ? (n == 1 ? 1 : n == 2 ? 2 : 0) : 0; };
+  s.craft.out_fate = [](uint32_t id, int n) {
+    return id == msg::kMissionRequestInt ? (n == 1 ? 1 : n == 2 ? 2 : 0) : 0;
+  };
   s.open();
   std::vector<MissionItem> items(3);
   for (int i = 0; i < 3; ++i) {
@@ -413,8 +421,8 @@ std::vector<uint8_t> read_for(int fd, size_t want, sockaddr_in* from = nullptr, 
     uint8_t b[4096];
     sockaddr_in f{};
     socklen_t len = sizeof f;
-    const ssize_t n = socket ? ::recvfrom(fd, b, sizeof b, 0, reinterpret_cast<sockaddr*>(&f), &len)
-                             : ::read(fd, b, sizeof b);
+    const ssize_t n =
+        socket ? ::recvfrom(fd, b, sizeof b, 0, reinterpret_cast<sockaddr*>(&f), &len) : ::read(fd, b, sizeof b);
     if (n <= 0) continue;
     if (from) *from = f;
     got.insert(got.end(), b, b + n);
@@ -551,7 +559,9 @@ TEST(LinkCli, AMissingPortOrASilentCraftIsExitOneWithTheReason) {
   const int silent = udp_socket(&port);  // a port nobody answers on
   r = run("watch --once --wait 0.5 --udp 127.0.0.1:" + std::to_string(port));
   EXPECT_EQ(r.code, 1);
-  EXPECT_NE(r.err.find("no HEARTBEAT from the craft on udp 127.0.0.1:" + std::to_string(port) + " within 0.5 s"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("no HEARTBEAT from the craft on udp 127.0.0.1:" + std::to_string(port) + " within 0.5 s"),
+            std::string::npos)
+      << r.err;
   ::close(silent);
 }
 
