@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "frame_recorder.h"
 #include "telemetry.h"
 
 using nlohmann::json;
@@ -24,26 +25,7 @@ using namespace telemetry;
 
 namespace {
 
-struct Out {
-  std::vector<uint8_t> bytes;
-  json frames = json::array();
-  Sender sender;
-
-  template <typename M>
-  void add(const char* name, const M& m, const json& fields) {
-    uint8_t f[kMaxFrameBytes];
-    const uint8_t seq = sender.sequence;
-    const uint8_t n = encode(sender, m, f);
-    bytes.insert(bytes.end(), f, f + n);
-    frames.push_back({{"name", name},
-                      {"version", sender.version == Version::kV2 ? 2 : 1},
-                      {"seq", seq},
-                      {"sysid", sender.system_id},
-                      {"compid", sender.component_id},
-                      {"length", n},
-                      {"fields", fields}});
-  }
-};
+using Out = telemetry_test::FrameRecorder;
 
 void write_all(Out& o) {
   {

@@ -12,23 +12,11 @@
 //    dropped and counted.
 // Exit 0: all matched; 1: a mismatch (each printed); 77: node-mavlink is not installed (skip).
 'use strict';
-const { execFileSync } = require('child_process');
 const fs = require('fs');
 const path = require('path');
+const { mav, expect, same, runner, checkTable, checkEncoded, message, finish } = require('./mav_check');
 
-let mav;
-try {
-  mav = require('node-mavlink');
-} catch (e) {
-  console.log('SKIP: node-mavlink is not installed in ' + __dirname +
-              ' (tools/install-deps runs npm ci there)');
-  process.exit(77);
-}
-const { minimal, common, MavLinkPacketSplitter, MavLinkPacketParser, MavLinkProtocolV1,
-        MavLinkProtocolV2, MavLinkPacketSignature, x25crc } = mav;
-const REGISTRY = { ...minimal.REGISTRY, ...common.REGISTRY };
-const BY_NAME = {};
-for (const id of Object.keys(REGISTRY)) BY_NAME[REGISTRY[id].MSG_NAME] = REGISTRY[id];
+const { MavLinkProtocolV1, MavLinkProtocolV2, MavLinkPacketSignature } = mav;
 
 const [binary, workDir] = process.argv.slice(2);
 if (!binary || !workDir) {
@@ -36,99 +24,13 @@ if (!binary || !workDir) {
   process.exit(2);
 }
 fs.mkdirSync(workDir, { recursive: true });
-
-let failures = 0;
-let checks = 0;
-function expect(ok, what) {
-  ++checks;
-  if (!ok) {
-    ++failures;
-    console.log('MISMATCH: ' + what);
-  }
-}
-function same(a, b) {
-  if (typeof a === 'bigint' || typeof b === 'bigint') return BigInt(a) === BigInt(b);
-  return a === b;
-}
-
-function parseFrames(bytes) {
-  return new Promise((resolve, reject) => {
-    const splitter = new MavLinkPacketSplitter();
-    const parser = new MavLinkPacketParser();
-    const packets = [];
-    splitter.pipe(parser);
-    parser.on('data', p => packets.push(p));
-    parser.on('end', () => resolve({ packets, invalid: splitter.invalidPackages,
-                                     unknown: splitter.unknownPackagesCount }));
-    parser.on('error', reject);
-    splitter.end(bytes);
-  });
-}
-
-function run(...args) {
-  return JSON.parse(execFileSync(binary, args, { encoding: 'utf8' }));
-}
-
-function baseLength(clazz) {
-  return clazz.FIELDS.filter(f => !f.extension)
-    .reduce((n, f) => n + (f.length ? f.length * f.size : f.size), 0);
-}
-
-function checkTable() {
-  for (const e of run('table')) {
-    const clazz = REGISTRY[e.id];
-    expect(!!clazz, `table id ${e.id} unknown to mavlink-mappings`);
-    if (!clazz) continue;
-    const n = clazz.MSG_NAME;
-    expect(e.crc_extra === clazz.MAGIC_NUMBER, `${n} CRC_EXTRA ${e.crc_extra} != ${clazz.MAGIC_NUMBER}`);
-    expect(e.full_length === clazz.PAYLOAD_LENGTH, `${n} length ${e.full_length} != ${clazz.PAYLOAD_LENGTH}`);
-    expect(e.base_length === baseLength(clazz), `${n} MAVLink 1 length ${e.base_length} != ${baseLength(clazz)}`);
-  }
-}
+const run = runner(binary);
 
 async function checkOurEncoder() {
   const file = path.join(workDir, 'ours.bin');
   const sent = run('write', file);
-  const bytes = fs.readFileSync(file);
-  const { packets, invalid, unknown } = await parseFrames(bytes);
-  expect(invalid === 0, `node-mavlink rejected ${invalid} of our frames (CRC)`);
-  expect(unknown === 0, `node-mavlink did not know ${unknown} of our frames`);
-  expect(packets.length === sent.length, `node-mavlink found ${packets.length} frames, we wrote ${sent.length}`);
-  const total = sent.reduce((n, s) => n + s.length, 0);
-  expect(total === bytes.length, `frame lengths add up to ${total}, file has ${bytes.length}`);
-  for (let i = 0; i < Math.min(packets.length, sent.length); ++i) {
-    const p = packets[i], s = sent[i];
-    const where = `frame ${i} (${s.name} v${s.version})`;
-    const clazz = BY_NAME[s.name];
-    expect(p.header.msgid === clazz.MSG_ID, `${where}: msgid ${p.header.msgid}`);
-    expect(p.protocol.constructor.NAME === (s.version === 2 ? 'MAV_V2' : 'MAV_V1'), `${where}: protocol ${p.protocol.constructor.NAME}`);
-    expect(p.header.seq === s.seq, `${where}: seq ${p.header.seq} != ${s.seq}`);
-    expect(p.header.sysid === s.sysid && p.header.compid === s.compid, `${where}: ids`);
-    expect(p.buffer.length === s.length, `${where}: frame length ${p.buffer.length} != ${s.length}`);
-    // The CRC again, from the raw bytes, with mavlink-mappings' CRC_EXTRA.
-    const crc = x25crc(p.buffer, 1, 2, clazz.MAGIC_NUMBER);
-    expect(crc === p.buffer.readUInt16LE(p.buffer.length - 2), `${where}: CRC`);
-    const data = p.protocol.data(p.payload, clazz);
-    for (const f of clazz.FIELDS) {
-      if (s.version === 1 && f.extension) continue;  // not carried by MAVLink 1
-      expect(f.source in s.fields, `${where}: our test gives no value for ${f.source}`);
-      const want = s.fields[f.source];
-      const got = data[f.name];
-      expect(same(got, want), `${where}: ${f.source} = ${got}, we encoded ${want}`);
-    }
-    if (s.version === 2) {
-      const again = new MavLinkProtocolV2(s.sysid, s.compid).serialize(data, s.seq);
-      expect(Buffer.compare(again, p.buffer) === 0,
-             `${where}: node-mavlink writes ${again.toString('hex')}, we wrote ${p.buffer.toString('hex')}`);
-    }
-  }
-  console.log(`our encoder -> node-mavlink: ${packets.length} frames decoded`);
-}
-
-function message(name, values) {
-  const m = new BY_NAME[name]();
-  Object.assign(m, values);
-  return m;
+  const n = await checkEncoded(sent, fs.readFileSync(file));
+  console.log(`our encoder -> node-mavlink: ${n} frames decoded`);
 }
 
 async function checkOurParser() {
@@ -210,13 +112,8 @@ async function checkOurParser() {
   console.log(`node-mavlink -> our parser: ${result.frames.length} frames decoded, stats ${JSON.stringify(st)}`);
 }
 
-(async () => {
-  checkTable();
+finish(async () => {
+  checkTable(run('table'));
   await checkOurEncoder();
   await checkOurParser();
-  console.log(`${checks - failures} passed, ${failures} failed`);
-  process.exit(failures === 0 ? 0 : 1);
-})().catch(e => {
-  console.log('crosscheck.js: ' + e.stack);
-  process.exit(1);
-});
+}, 'crosscheck.js');

@@ -14,22 +14,11 @@
 //    is checked but not decoded, one of neither table handed out unchecked, a corrupted one dropped.
 // Exit 0: all matched; 1: a mismatch (each printed); 77: node-mavlink is not installed (skip).
 'use strict';
-const { execFileSync } = require('child_process');
 const fs = require('fs');
 const path = require('path');
+const { mav, expect, same, runner, checkTable, checkEncoded, message, finish } = require('./mav_check');
 
-let mav;
-try {
-  mav = require('node-mavlink');
-} catch (e) {
-  console.log('SKIP: node-mavlink is not installed in ' + __dirname + ' (tools/install-deps runs npm ci there)');
-  process.exit(77);
-}
-const { minimal, common, MavLinkPacketSplitter, MavLinkPacketParser, MavLinkProtocolV1, MavLinkProtocolV2,
-        x25crc } = mav;
-const REGISTRY = { ...minimal.REGISTRY, ...common.REGISTRY };
-const BY_NAME = {};
-for (const id of Object.keys(REGISTRY)) BY_NAME[REGISTRY[id].MSG_NAME] = REGISTRY[id];
+const { MavLinkProtocolV1, MavLinkProtocolV2 } = mav;
 
 const [binary, workDir] = process.argv.slice(2);
 if (!binary || !workDir) {
@@ -37,84 +26,7 @@ if (!binary || !workDir) {
   process.exit(2);
 }
 fs.mkdirSync(workDir, { recursive: true });
-
-let failures = 0, checks = 0;
-function expect(ok, what) {
-  ++checks;
-  if (!ok) {
-    ++failures;
-    console.log('MISMATCH: ' + what);
-  }
-}
-function same(a, b) {
-  if (typeof a === 'bigint' || typeof b === 'bigint') return BigInt(a) === BigInt(b);
-  return a === b;
-}
-const run = (...args) => JSON.parse(execFileSync(binary, args, { encoding: 'utf8' }));
-const baseLength = clazz => clazz.FIELDS.filter(f => !f.extension)
-  .reduce((n, f) => n + (f.length ? f.length * f.size : f.size), 0);
-
-function split(bytes) {
-  return new Promise((resolve, reject) => {
-    const splitter = new MavLinkPacketSplitter();
-    const parser = new MavLinkPacketParser();
-    const packets = [];
-    splitter.pipe(parser);
-    parser.on('data', p => packets.push(p));
-    parser.on('end', () => resolve({ packets, invalid: splitter.invalidPackages }));
-    parser.on('error', reject);
-    splitter.end(bytes);
-  });
-}
-
-function checkTable() {
-  const table = run('table');
-  expect(table.length >= 5, `ground-only table has ${table.length} entries`);
-  for (const e of table) {
-    const clazz = REGISTRY[e.id];
-    expect(!!clazz, `ground table id ${e.id} unknown to mavlink-mappings`);
-    if (!clazz) continue;
-    const n = clazz.MSG_NAME;
-    expect(e.crc_extra === clazz.MAGIC_NUMBER, `${n} CRC_EXTRA ${e.crc_extra} != ${clazz.MAGIC_NUMBER}`);
-    expect(e.full_length === clazz.PAYLOAD_LENGTH, `${n} length ${e.full_length} != ${clazz.PAYLOAD_LENGTH}`);
-    expect(e.base_length === baseLength(clazz), `${n} MAVLink 1 length ${e.base_length} != ${baseLength(clazz)}`);
-  }
-  console.log(`ground-only table: ${table.length} messages`);
-}
-
-async function checkOurEncoder() {
-  const file = path.join(workDir, 'ground_ours.bin');
-  const sent = run('write', file);
-  const bytes = fs.readFileSync(file);
-  const { packets, invalid } = await split(bytes);
-  expect(invalid === 0, `node-mavlink rejected ${invalid} of our frames (CRC)`);
-  expect(packets.length === sent.length, `node-mavlink found ${packets.length} frames, we wrote ${sent.length}`);
-  for (let i = 0; i < Math.min(packets.length, sent.length); ++i) {
-    const p = packets[i], s = sent[i], clazz = BY_NAME[s.name];
-    const where = `frame ${i} (${s.name} v${s.version})`;
-    expect(p.header.msgid === clazz.MSG_ID && p.header.seq === s.seq && p.header.sysid === s.sysid &&
-           p.header.compid === s.compid, `${where}: header`);
-    expect(p.buffer.length === s.length, `${where}: frame length ${p.buffer.length} != ${s.length}`);
-    expect(x25crc(p.buffer, 1, 2, clazz.MAGIC_NUMBER) === p.buffer.readUInt16LE(p.buffer.length - 2), `${where}: CRC`);
-    const data = p.protocol.data(p.payload, clazz);
-    for (const f of clazz.FIELDS) {
-      if (s.version === 1 && f.extension) continue;
-      expect(f.source in s.fields, `${where}: our test gives no value for ${f.source}`);
-      expect(same(data[f.name], s.fields[f.source]), `${where}: ${f.source} = ${data[f.name]}, we encoded ${s.fields[f.source]}`);
-    }
-    if (s.version === 2) {
-      const again = new MavLinkProtocolV2(s.sysid, s.compid).serialize(data, s.seq);
-      expect(Buffer.compare(again, p.buffer) === 0, `${where}: node-mavlink writes ${again.toString('hex')}, we wrote ${p.buffer.toString('hex')}`);
-    }
-  }
-  console.log(`our ground encoder -> node-mavlink: ${packets.length} frames decoded`);
-}
-
-function message(name, values) {
-  const m = new BY_NAME[name]();
-  Object.assign(m, values);
-  return m;
-}
+const run = runner(binary);
 
 async function checkOurParser() {
   // [version, message, how]; how: undefined decoded, 'checked' checked only, 'unchecked', 'corrupt'.
@@ -197,13 +109,14 @@ async function checkOurParser() {
   console.log(`node-mavlink -> GroundParser: ${result.frames.length} frames, ${skipped} extension fields not read, stats ${JSON.stringify(st)}`);
 }
 
-(async () => {
-  checkTable();
-  await checkOurEncoder();
+finish(async () => {
+  const table = run('table');
+  expect(table.length >= 5, `ground-only table has ${table.length} entries`);
+  checkTable(table);
+  console.log(`ground-only table: ${table.length} messages`);
+  const file = path.join(workDir, 'ground_ours.bin');
+  const sent = run('write', file);
+  const n = await checkEncoded(sent, fs.readFileSync(file));
+  console.log(`our ground encoder -> node-mavlink: ${n} frames decoded`);
   await checkOurParser();
-  console.log(`${checks - failures} passed, ${failures} failed`);
-  process.exit(failures === 0 ? 0 : 1);
-})().catch(e => {
-  console.log('ground_crosscheck.js: ' + e.stack);
-  process.exit(1);
-});
+}, 'ground_crosscheck.js');

@@ -28,6 +28,7 @@ if(NOT QUAD_TARGET_AVR)
   target_compile_features(ground_crosscheck PRIVATE cxx_std_17)
   target_compile_options(ground_crosscheck PRIVATE ${QUAD_WARNINGS})
   target_link_libraries(ground_crosscheck PRIVATE telemetry nlohmann_json::nlohmann_json)
+  target_include_directories(ground_crosscheck PRIVATE ${PROJECT_SOURCE_DIR}/tests/telemetry)
   find_program(QUAD_NODE NAMES node nodejs)
   if(QUAD_NODE)
     add_test(NAME link.crosscheck_node_mavlink
