@@ -172,26 +172,17 @@ int main(int argc, char** argv) {
     go.system_id = (uint8_t)sysid;
     go.target_system = (uint8_t)target;
     const bool client = watch->parsed() || params->parsed() || mission->parsed() || arm->parsed() || disarm->parsed();
-    if (!client && !watch_flag) {
+    if (!gcs_peers.empty() && client) throw cli_io::CommandLineError("--gcs is for the bridge");
+    // --watch alone is the `watch` command; with --gcs or --duration it bridges with the view.
+    const bool bridging = !client && (!watch_flag || !gcs_peers.empty() || duration_s > 0);
+    if (bridging) {
       BridgeOptions bo;
       bo.craft = craft_spec(where, false);
-      if (gcs_peers.empty()) gcs_peers.push_back("127.0.0.1:14550");
+      if (gcs_peers.empty() && !watch_flag) gcs_peers.push_back("127.0.0.1:14550");
       for (const std::string& p : gcs_peers) bo.gcs.push_back(parse_udp(p, EndpointSpec::Kind::kUdpOut));
       bo.duration_s = duration_s;
-      bo.stats_every_s = stats_s;
-      bo.watch = false;
-      const BridgeResult r = bridge(bo, std::cout, std::cerr);
-      print_stats("from the craft:", r.from_craft);
-      print_stats("to the craft:  ", r.to_craft);
-      return 0;
-    }
-    if (!gcs_peers.empty() && client) throw cli_io::CommandLineError("--gcs is for the bridge");
-    if (watch_flag && !client && (!gcs_peers.empty() || duration_s > 0)) {
-      BridgeOptions bo;  // bridging with the view on the terminal
-      bo.craft = craft_spec(where, false);
-      for (const std::string& p : gcs_peers) bo.gcs.push_back(parse_udp(p, EndpointSpec::Kind::kUdpOut));
-      bo.duration_s = duration_s;
-      bo.watch = true;
+      bo.stats_every_s = watch_flag ? 0 : stats_s;
+      bo.watch = watch_flag;
       const BridgeResult r = bridge(bo, std::cout, std::cerr);
       print_stats("from the craft:", r.from_craft);
       print_stats("to the craft:  ", r.to_craft);
