@@ -523,7 +523,7 @@ struct ToolRun {
   std::string out, err;
 };
 ToolRun run(const std::string& args) {
-  const std::string err_path = ::testing::TempDir() + "quad_link_err.txt";
+  const std::string err_path = ::testing::TempDir() + "quad_link_err." + std::to_string(::getpid()) + ".txt";
   const std::string cmd = std::string(QUAD_LINK_BIN) + " " + args + " 2>" + err_path;
   FILE* p = ::popen(cmd.c_str(), "r");
   ToolRun r{};
