@@ -181,7 +181,13 @@ ParamValueIn Gcs::get_param(const std::string& name) {
 }
 
 ParamValueIn Gcs::set_param(const std::string& name, float value) {
-  get_param(name);  // it exists (else exit 1 naming it); its type is REAL32 on this craft
+  // It must exist (else exit 1 naming it) and be a float: this craft's parameters all are, and
+  // the encoding of integer types in param_value differs between autopilots.
+  const ParamValueIn now = get_param(name);
+  if (now.param_type != kParamTypeReal32) {
+    throw cli_io::Error(cli_io::kBadInput, name + " is of MAV_PARAM_TYPE " + std::to_string(now.param_type) +
+                                               ": only REAL32 parameters are set by quad-link");
+  }
   return param_exchange(name, -1, &value);
 }
 
