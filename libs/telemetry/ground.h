@@ -17,22 +17,6 @@ uint8_t encode(Sender& s, const ParamSet& m, uint8_t* frame);
 uint8_t encode(Sender& s, const CommandLong& m, uint8_t* frame);
 uint8_t encode(Sender& s, const MissionClearAll& m, uint8_t* frame);
 
-constexpr uint16_t kCmdComponentArmDisarm = 400;  // MAV_CMD_COMPONENT_ARM_DISARM
-constexpr float kForceArmDisarmMagic = 21196.0F;  // its param2 to force (common.xml)
-enum class MavResult : uint8_t {                  // MAV_RESULT
-  kAccepted = 0,
-  kTemporarilyRejected = 1,
-  kDenied = 2,
-  kUnsupported = 3,
-  kFailed = 4,
-  kInProgress = 5,
-  kCancelled = 6,
-};
-constexpr uint8_t kMissionAccepted = 0;  // MAV_MISSION_ACCEPTED
-constexpr uint8_t kMavFrameGlobalRelativeAlt = 3;
-constexpr uint16_t kCmdNavWaypoint = 16;
-constexpr uint8_t kMavCompIdUdpBridge = 240;  // MAV_COMP_ID_UDP_BRIDGE
-
 // ---- the ground's message table -------------------------------------------------------------------
 // message_info() and, besides, messages a ground station or a bridge sees that this craft neither
 // sends nor receives (MISSION_REQUEST, COMMAND_INT, SYSTEM_TIME, ...: QGroundControl sends some),

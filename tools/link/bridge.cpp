@@ -36,7 +36,7 @@ BridgeResult bridge(const BridgeOptions& o, std::ostream& out, std::ostream& err
   CraftView view;
   telemetry::Sender bridge_sender;
   bridge_sender.system_id = 255;
-  bridge_sender.component_id = telemetry::kMavCompIdUdpBridge;
+  bridge_sender.component_id = mav::kCompIdUdpBridge;
   const bool tty = isatty(STDOUT_FILENO) != 0;
   const Clock::time_point start = Clock::now();
   Clock::time_point last_craft_byte = start - std::chrono::hours(1);
@@ -51,7 +51,7 @@ BridgeResult bridge(const BridgeOptions& o, std::ostream& out, std::ostream& err
     // and whenever it falls silent, a HEARTBEAT from the bridge's own component tells it where.
     if (o.craft.kind != EndpointSpec::Kind::kSerial && Clock::now() >= next_prime &&
         seconds_since(last_craft_byte) > 2.0) {
-      telemetry::Heartbeat hb{0, telemetry::kMavTypeGcs, 8 /* MAV_AUTOPILOT_INVALID */, 0,
+      telemetry::Heartbeat hb{0, telemetry::kMavTypeGcs, mav::kAutopilotInvalid, 0,
                               (uint8_t)telemetry::MavState::kActive};
       uint8_t f[telemetry::kMaxFrameBytes];
       craft.write(f, telemetry::encode(bridge_sender, hb, f));

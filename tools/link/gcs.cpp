@@ -23,9 +23,7 @@ using namespace telemetry;
 
 namespace {
 
-constexpr uint8_t kMavAutopilotInvalid = 8;
-constexpr uint8_t kMissionOperationCancelled = 24;  // MAV_MISSION_OPERATION_CANCELLED
-constexpr uint16_t kUnsolicitedIndex = 0xFFFF;      // PARAM_VALUE after a PARAM_SET, outside a list
+constexpr uint16_t kUnsolicitedIndex = 0xFFFF;  // PARAM_VALUE after a PARAM_SET, outside a list
 
 Clock::duration secs(double s) { return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s)); }
 
@@ -54,7 +52,7 @@ std::string mission_result_name(uint8_t r) {
                                        "INVALID_SEQUENCE",
                                        "DENIED"};
   if (r < 15) return std::string("MAV_MISSION_") + kNames[r];
-  if (r == kMissionOperationCancelled) return "MAV_MISSION_OPERATION_CANCELLED";
+  if (r == mav::kMissionOperationCancelled) return "MAV_MISSION_OPERATION_CANCELLED";
   return "MAV_MISSION_RESULT " + std::to_string(r);
 }
 
@@ -74,7 +72,7 @@ void Gcs::heartbeat_if_due() {
   const Clock::time_point now = Clock::now();
   if (now < next_heartbeat_) return;
   next_heartbeat_ = now + std::chrono::seconds(1);
-  send(Heartbeat{0, kMavTypeGcs, kMavAutopilotInvalid, 0, (uint8_t)MavState::kActive});
+  send(Heartbeat{0, kMavTypeGcs, mav::kAutopilotInvalid, 0, (uint8_t)MavState::kActive});
 }
 
 bool Gcs::take(const GroundFrame& f, const std::function<bool(const GroundFrame&)>& done) {
@@ -272,14 +270,14 @@ void Gcs::upload_mission(const std::vector<MissionItem>& items) {
       }
       if (decode(f, a) && a.mission_type == 0) {
         // An ACCEPTED before our last item went out answers an earlier upload: not ours.
-        if (a.type == kMissionAccepted && !last_item_sent) return false;
+        if (a.type == mav::kMissionAccepted && !last_item_sent) return false;
         acked = true;
         ack_type = a.type;
         return true;
       }
       return false;
     });
-    if (acked && ack_type == kMissionAccepted) return;
+    if (acked && ack_type == mav::kMissionAccepted) return;
     if (acked) throw cli_io::Error(cli_io::kRefused, "the craft refused the mission: " + mission_result_name(ack_type));
     if (progress) {
       tries = 0;
@@ -289,7 +287,7 @@ void Gcs::upload_mission(const std::vector<MissionItem>& items) {
       MissionAck cancel{};
       cancel.target_system = target_system_;
       cancel.target_component = target_component_;
-      cancel.type = kMissionOperationCancelled;
+      cancel.type = mav::kMissionOperationCancelled;
       send(cancel);
       throw cli_io::Error(cli_io::kBadInput,
                           "mission upload: no answer from the craft after " + std::to_string(o_.retries + 1) +
@@ -308,9 +306,9 @@ CommandAck Gcs::arm(bool arm, bool force) {
   CommandLong c{};
   c.target_system = target_system_;
   c.target_component = target_component_;
-  c.command = kCmdComponentArmDisarm;
+  c.command = mav::kCmdComponentArmDisarm;
   c.param[0] = arm ? 1.0F : 0.0F;
-  c.param[1] = force ? kForceArmDisarmMagic : 0.0F;
+  c.param[1] = force ? mav::kForceArmDisarmMagic : 0.0F;
   for (int attempt = 0; attempt <= o_.retries; ++attempt) {
     c.confirmation = (uint8_t)attempt;  // the command protocol: each re-send counts up
     send(c);
@@ -319,11 +317,11 @@ CommandAck Gcs::arm(bool arm, bool force) {
     while (in_progress) {
       in_progress = false;
       pump(o_.timeout_s, [&](const GroundFrame& f) {
-        if (!decode(f, ack) || ack.command != kCmdComponentArmDisarm) return false;
+        if (!decode(f, ack) || ack.command != mav::kCmdComponentArmDisarm) return false;
         answered = true;
         return true;
       });
-      if (answered && ack.result == (uint8_t)MavResult::kInProgress) {
+      if (answered && ack.result == (uint8_t)mav::Result::kInProgress) {
         answered = false;
         in_progress = true;  // the craft is at it: wait on without sending again
       }

@@ -28,6 +28,27 @@
 
 namespace quadlink {
 
+// MAVLink enumeration values the ground side uses (common.xml).
+namespace mav {
+constexpr uint16_t kCmdComponentArmDisarm = 400;  // MAV_CMD_COMPONENT_ARM_DISARM
+constexpr float kForceArmDisarmMagic = 21196.0F;  // its param2 to force (common.xml)
+enum class Result : uint8_t {                     // MAV_RESULT
+  kAccepted = 0,
+  kTemporarilyRejected = 1,
+  kDenied = 2,
+  kUnsupported = 3,
+  kFailed = 4,
+  kInProgress = 5,
+  kCancelled = 6,
+};
+constexpr uint8_t kMissionAccepted = 0;             // MAV_MISSION_ACCEPTED
+constexpr uint8_t kMissionOperationCancelled = 24;  // MAV_MISSION_OPERATION_CANCELLED
+constexpr uint8_t kFrameGlobalRelativeAlt = 3;      // MAV_FRAME_GLOBAL_RELATIVE_ALT
+constexpr uint16_t kCmdNavWaypoint = 16;            // MAV_CMD_NAV_WAYPOINT
+constexpr uint8_t kCompIdUdpBridge = 240;           // MAV_COMP_ID_UDP_BRIDGE
+constexpr uint8_t kAutopilotInvalid = 8;            // MAV_AUTOPILOT_INVALID (a ground station)
+}  // namespace mav
+
 using Clock = std::chrono::steady_clock;
 
 // ---- endpoints -----------------------------------------------------------------------------------
@@ -148,8 +169,8 @@ struct GcsOptions {
 };
 
 struct MissionItem {
-  uint8_t frame = telemetry::kMavFrameGlobalRelativeAlt;
-  uint16_t command = telemetry::kCmdNavWaypoint;
+  uint8_t frame = mav::kFrameGlobalRelativeAlt;
+  uint16_t command = mav::kCmdNavWaypoint;
   uint8_t autocontinue = 1;
   float param[4] = {0, 0, 0, 0};
   int32_t lat_e7 = 0, lon_e7 = 0;

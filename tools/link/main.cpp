@@ -237,7 +237,7 @@ int main(int argc, char** argv) {
     const bool arming = arm->parsed();
     const telemetry::CommandAck ack = g.arm(arming, force);
     std::printf("%s: %s\n", arming ? "arm" : "disarm", result_name(ack.result).c_str());
-    if (ack.result != (uint8_t)telemetry::MavResult::kAccepted) {
+    if (ack.result != (uint8_t)mav::Result::kAccepted) {
       throw cli_io::Error(cli_io::kRefused, std::string("the craft refused to ") + (arming ? "arm" : "disarm") + ": " +
                                                 result_name(ack.result));
     }

@@ -60,7 +60,7 @@ std::vector<MissionItem> read_plan(const std::string& path, const std::string& t
     }
     MissionItem m;
     const int64_t command = it["command"].get<int64_t>();
-    const int64_t frame = it.value("frame", (int64_t)telemetry::kMavFrameGlobalRelativeAlt);
+    const int64_t frame = it.value("frame", (int64_t)mav::kFrameGlobalRelativeAlt);
     if (command < 0 || command > 65535 || frame < 0 || frame > 255) {
       throw cli_io::BadInput(where + ": command or frame out of range");
     }

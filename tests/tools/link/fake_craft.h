@@ -20,11 +20,13 @@
 #include <thread>
 #include <vector>
 
+#include "link.h"
 #include "telemetry.h"
 
 namespace fake {
 
 using namespace telemetry;
+namespace mav = quadlink::mav;
 
 class Craft {
  public:
@@ -147,14 +149,14 @@ class Craft {
       a.command = cmd.command;
       a.target_system = f.system_id;
       a.target_component = f.component_id;
-      if (cmd.command != kCmdComponentArmDisarm) {
-        a.result = (uint8_t)MavResult::kUnsupported;
-      } else if (cmd.param[0] == 1.0F && refuse_arm && cmd.param[1] != kForceArmDisarmMagic) {
+      if (cmd.command != mav::kCmdComponentArmDisarm) {
+        a.result = (uint8_t)mav::Result::kUnsupported;
+      } else if (cmd.param[0] == 1.0F && refuse_arm && cmd.param[1] != mav::kForceArmDisarmMagic) {
         send_text(Severity::kWarning, "PREARM: gyro-uncalibrated");
-        a.result = (uint8_t)MavResult::kDenied;
+        a.result = (uint8_t)mav::Result::kDenied;
       } else {
         armed = cmd.param[0] == 1.0F;
-        a.result = (uint8_t)MavResult::kAccepted;
+        a.result = (uint8_t)mav::Result::kAccepted;
       }
       send(a);
     } else if (decode(f, count)) {
@@ -186,7 +188,7 @@ class Craft {
     MissionAck a{};
     a.target_system = 255;
     a.target_component = 190;
-    a.type = kMissionAccepted;
+    a.type = mav::kMissionAccepted;
     send(a);
     if (report_reached) {
       for (const MissionItemInt& m : mission) send(MissionItemReached{m.seq});

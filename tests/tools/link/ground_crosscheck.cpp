@@ -40,10 +40,10 @@ void write_all(Out& o) {
   CommandLong c{};
   c.target_system = 1;
   c.target_component = 1;
-  c.command = kCmdComponentArmDisarm;
+  c.command = 400;  // MAV_CMD_COMPONENT_ARM_DISARM
   c.confirmation = 3;
   c.param[0] = 1.0F;
-  c.param[1] = kForceArmDisarmMagic;
+  c.param[1] = 21196.0F;  // force
   c.param[2] = -0.5F;
   c.param[6] = 3.25F;
   json cf = {{"target_system", 1}, {"target_component", 1}, {"command", 400}, {"confirmation", 3}};

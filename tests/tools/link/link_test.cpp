@@ -210,8 +210,8 @@ TEST(LinkMissionFile, CsvRowsBecomeWaypointsAboveHome) {
   ASSERT_EQ(items.size(), 3U);
   EXPECT_EQ(items[0].lat_e7, 473977419);
   EXPECT_EQ(items[0].lon_e7, 85455939);
-  EXPECT_EQ(items[0].command, kCmdNavWaypoint);
-  EXPECT_EQ(items[0].frame, kMavFrameGlobalRelativeAlt);
+  EXPECT_EQ(items[0].command, mav::kCmdNavWaypoint);
+  EXPECT_EQ(items[0].frame, mav::kFrameGlobalRelativeAlt);
   EXPECT_FLOAT_EQ(items[1].alt_m, 12.5F);
   EXPECT_FLOAT_EQ(items[1].param[0], 2.0F);
   EXPECT_EQ(items[2].lat_e7, -338688000);
@@ -353,7 +353,7 @@ TEST(LinkGcs, MissionUploadSurvivesLostItemsLostRequestsAndDuplicates) {
     EXPECT_EQ(s.craft.mission[(size_t)i].seq, i);
     EXPECT_EQ(s.craft.mission[(size_t)i].x, 473977000 + i * 1000);
     EXPECT_FLOAT_EQ(s.craft.mission[(size_t)i].z, 10.0F + (float)i);
-    EXPECT_EQ(s.craft.mission[(size_t)i].command, kCmdNavWaypoint);
+    EXPECT_EQ(s.craft.mission[(size_t)i].command, mav::kCmdNavWaypoint);
     EXPECT_EQ(s.craft.mission[(size_t)i].current, i == 0 ? 1 : 0);
   }
   EXPECT_EQ(s.gcs->view().reached, 2);
@@ -377,8 +377,8 @@ TEST(LinkGcs, ArmReportsTheAckAndRetriesWithTheConfirmationCountingUp) {
   s.craft.in_lost = [](uint32_t id, int n) { return id == msg::kCommandLong && n == 0; };
   s.open();
   const CommandAck a = s.gcs->arm(true, false);
-  EXPECT_EQ(a.result, (uint8_t)MavResult::kAccepted);
-  EXPECT_EQ(a.command, kCmdComponentArmDisarm);
+  EXPECT_EQ(a.result, (uint8_t)mav::Result::kAccepted);
+  EXPECT_EQ(a.command, mav::kCmdComponentArmDisarm);
   s.gcs->pump(0.5, [&](const GroundFrame&) { return (s.gcs->view().heartbeat.base_mode & kModeFlagSafetyArmed) != 0; });
   EXPECT_NE(s.gcs->view().heartbeat.base_mode & kModeFlagSafetyArmed, 0);
   std::lock_guard<std::mutex> lock(s.craft.mu);
@@ -390,11 +390,11 @@ TEST(LinkGcs, ARefusedArmIsDeniedWithThePrearmReasonAndForceOverrides) {
   Session s;
   s.craft.refuse_arm = true;
   s.open();
-  EXPECT_EQ(s.gcs->arm(true, false).result, (uint8_t)MavResult::kDenied);
+  EXPECT_EQ(s.gcs->arm(true, false).result, (uint8_t)mav::Result::kDenied);
   s.gcs->pump(0.3);
   EXPECT_NE(s.events.str().find("WARNING: PREARM: gyro-uncalibrated"), std::string::npos) << s.events.str();
-  EXPECT_EQ(s.gcs->arm(true, true).result, (uint8_t)MavResult::kAccepted);
-  EXPECT_EQ(s.gcs->arm(false, false).result, (uint8_t)MavResult::kAccepted);
+  EXPECT_EQ(s.gcs->arm(true, true).result, (uint8_t)mav::Result::kAccepted);
+  EXPECT_EQ(s.gcs->arm(false, false).result, (uint8_t)mav::Result::kAccepted);
 }
 
 // ---- the bridge over a pty pair and UDP loopback ----------------------------------------------------------
@@ -472,7 +472,7 @@ TEST(LinkBridge, PassesBytesBothWaysUnchangedAndCountsWhatItSaw) {
   ground.component_id = 190;
   std::vector<uint8_t> up = frame_of(ground, ParamSet{1, 1, "RATE_ROLL_KP", 0.1F, kParamTypeReal32});
   CommandLong c{};
-  c.command = kCmdComponentArmDisarm;
+  c.command = mav::kCmdComponentArmDisarm;
   const auto cf = frame_of(ground, c);
   up.insert(up.end(), cf.begin(), cf.end());
   ASSERT_EQ(::sendto(gcs, up.data(), up.size(), 0, reinterpret_cast<sockaddr*>(&bridge_addr), sizeof bridge_addr),
