@@ -386,7 +386,8 @@ int main(int argc, char** argv) {
         timeout_s);
     if (stop != avrsim::BoardMode::Stop::kCondition)
       std::printf("board: the watchdog phase ended %s after %.1f ms simulated, pc 0x%05X\n",
-                  stop == avrsim::BoardMode::Stop::kCrashed ? "with the simulated chip stopped (crashed)" : "at its wall-clock deadline",
+                  stop == avrsim::BoardMode::Stop::kCrashed ? "with the simulated chip stopped (crashed)"
+                                                            : "at its wall-clock deadline",
                   (double)(board->cycles() - c_mask) / kCpuHz * 1e3, (unsigned)board->board().avr()->pc);
     if (!boot) {
       fail("no watchdog reset through the bootloader (no MCUSR write with WDRF from the boot section)");
