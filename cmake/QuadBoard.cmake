@@ -19,11 +19,12 @@ endif()
 # every pointer with EICALL and the linker adds stubs), but the Mega's stk500v2 bootloader does
 # not: it sits at 0x3E000, its start-up code sets EIND = 1 (0x3E31E: ldi r16,1; out EIND,r16 in
 # stk500boot_v2_mega2560.hex), and after a watchdog reset (WDRF, 0x3E614) it starts the
-# application with an EICALL through a null pointer (0x3E620), which lands on byte 0x20000. Below 128 KiB that
-# is erased flash, which runs up into the bootloader again and the second pass starts the
-# application; an image past 128 KiB has code there and crashes (board_mode.flash, the real
-# bootloader in simavr, measured with a 138,100-byte image: the chip stopped in the TWI ISR at
-# 0x2009C, 252 ms after the loop stopped). So the budget is the chip's usable space for this board.
+# application with an EICALL through a null pointer (0x3E620), which lands on byte 0x20000.
+# Below 128 KiB that is erased flash, which runs up into the bootloader again and the second
+# pass starts the application; an image past 128 KiB has code there and crashes
+# (board_mode.flash, the real bootloader in simavr, measured with a 138,100-byte image: the chip
+# stopped in the TWI ISR at 0x2009C, 252 ms after the loop stopped). So the budget is the chip's
+# usable space for this board.
 set(QUAD_FLASH_BUDGET_DEFAULT 131072)
 # Static RAM: all but 1.25 KiB of the SRAM; the SD log's 2 KiB ring is the largest part. The
 # 1,280 bytes left hold the stack: its measured high-water (stack-unused on the console and in the
